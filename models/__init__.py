@@ -1,0 +1,1 @@
+"""Vehicle description, damper laws, ride and handling models, linear analysis, scenarios, metrics."""

@@ -1,0 +1,1 @@
+"""Objectives, constraints, search methods, adjustment windows, revalving specifications, reports."""
