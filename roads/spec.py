@@ -9,6 +9,7 @@ path, the value given and the allowed range.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -29,30 +30,59 @@ class Spec(pydantic.BaseModel):
 S = TypeVar("S", bound=pydantic.BaseModel)
 
 
-def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple) -> list[str] | None:
-    """The keys a model accepts at ``loc`` (best effort; None if unknown)."""
-    current: Any = model
-    for part in loc[:-1]:
+def _models_in(annotation: Any) -> list[type[pydantic.BaseModel]]:
+    """The pydantic models inside an annotation (Optional, Union, list, tuple, Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, pydantic.BaseModel):
+        return [annotation]
+    out: list[type[pydantic.BaseModel]] = []
+    for arg in getattr(annotation, "__args__", ()) or ():
+        out.extend(_models_in(arg))
+    meta = getattr(annotation, "__origin__", None)
+    if meta is not None and not out:
+        out.extend(_models_in(meta))
+    return out
+
+
+def _walk(model: type[pydantic.BaseModel], loc: tuple) -> tuple[tuple, type[pydantic.BaseModel] | None]:
+    """Clean a pydantic error location and find the model it ends in.
+
+    Drops the tags pydantic inserts for discriminated unions (``events.0.bump.at``
+    becomes ``events.0.at``) and maps field names to their aliases (``class``).
+    """
+    clean: list = []
+    current: list[type[pydantic.BaseModel]] = [model]
+    for i, part in enumerate(loc):
         if isinstance(part, int):
+            clean.append(part)
             continue
-        fields = getattr(current, "model_fields", None)
-        if not fields or part not in fields:
-            return None
-        ann = fields[part].annotation
-        # unwrap Optional[X], list[X], tuple[X, ...]
-        for _ in range(3):
-            args = getattr(ann, "__args__", None)
-            if isinstance(ann, type) and issubclass(ann, pydantic.BaseModel):
-                break
-            if not args:
-                break
-            models = [a for a in args if isinstance(a, type) and issubclass(a, pydantic.BaseModel)]
-            ann = models[0] if len(models) == 1 else args[0]
-        if not (isinstance(ann, type) and issubclass(ann, pydantic.BaseModel)):
-            return None
-        current = ann
-    fields = getattr(current, "model_fields", None)
-    return sorted(fields) if fields else None
+        owner = next((m for m in current if part in m.model_fields), None)
+        if owner is None:
+            alias_owner = next(
+                (m for m in current for f in m.model_fields.values() if f.alias == part), None
+            )
+            if alias_owner is not None:
+                owner = alias_owner
+                part = next(k for k, f in alias_owner.model_fields.items() if f.alias == part)
+        if owner is None:
+            # a discriminator tag: keep walking in the member it names
+            tagged = [m for m in current if part in str(m.model_fields.get("kind", m.model_fields.get("model", "")).annotation)]
+            if tagged:
+                current = tagged[:1]
+                continue
+            clean.append(part)
+            return tuple(clean), None
+        info = owner.model_fields[part]
+        clean.append(info.alias or part)
+        current = _models_in(info.annotation) or []
+    return tuple(clean), (current[0] if len(current) == 1 else None)
+
+
+def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple) -> list[str] | None:
+    """The keys a model accepts where an unknown key was found (None if unknown)."""
+    _, owner = _walk(model, loc[:-1])
+    if owner is None:
+        return None
+    return sorted((f.alias or k) for k, f in owner.model_fields.items())
 
 
 def format_validation_error(
@@ -61,23 +91,25 @@ def format_validation_error(
     """One line per problem: ``path = value: message``."""
     lines = []
     for err in exc.errors():
-        loc = tuple(err["loc"])
-        path = ".".join(str(p) for p in loc)
-        if prefix:
-            path = f"{prefix}.{path}" if path else prefix
+        raw = tuple(err["loc"])
+        loc, _ = _walk(model, raw)
+        path = ".".join(str(p) for p in ((prefix,) if prefix else ()) + loc)
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
         if err["type"] == "extra_forbidden":
-            keys = _allowed_keys(model, loc)
+            keys = _allowed_keys(model, raw)
             allowed = f" (allowed keys: {', '.join(keys)})" if keys else ""
             lines.append(f"{path}: unknown key{allowed}")
         elif err["type"] == "missing":
             lines.append(f"{path}: required field is missing")
+        elif err["type"] == "value_error" and re.match(r"^[A-Za-z_][\w.]* = ", msg):
+            # a model-level check whose message starts with its own field name
+            lines.append(f"{path}.{msg}" if path else msg)
         else:
             value = err.get("input")
             shown = "" if isinstance(value, dict) else f" = {value!r}"
-            lines.append(f"{path}{shown}: {msg}")
+            lines.append(f"{path}{shown}: {msg}" if path else msg)
     return "; ".join(lines)
 
 
@@ -103,7 +135,7 @@ def parse(model: type[S], data: Any, where: str = "") -> S:
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as exc:
-        first = exc.errors()[0]["loc"] if exc.errors() else ()
+        first = _walk(model, tuple(exc.errors()[0]["loc"]))[0] if exc.errors() else ()
         field = ".".join(str(p) for p in ((where,) if where else ()) + tuple(first))
         raise InputError(format_validation_error(exc, model, where), field=field) from None
 

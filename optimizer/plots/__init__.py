@@ -1,0 +1,1 @@
+"""Plots written with results and by the CLI (matplotlib, Agg backend)."""
