@@ -24,7 +24,7 @@ import numpy as np
 
 from roads.errors import InputError
 
-__all__ = ["N0", "RoughnessClass", "CLASSES", "class_gd_n0", "psd", "psd_band_integral", "c_to_gd_n0"]
+__all__ = ["N0", "RoughnessClass", "CLASSES", "class_gd_n0", "classify", "psd", "psd_band_integral", "c_to_gd_n0"]
 
 N0 = 0.1
 """Reference spatial frequency n0 [cycles/m]."""
@@ -114,3 +114,15 @@ def psd_band_integral(n_lo, n_hi, gd_n0: float, waviness: float = 2.0):
         return k * np.log(n_hi / n_lo)
     e = 1.0 - waviness
     return k * (n_hi**e - n_lo**e) / e
+
+
+def classify(gd_n0: float) -> str:
+    """The ISO 8608 class (A-H) whose limits contain ``gd_n0`` [m^3].
+
+    A class includes its lower limit; values below A's upper limit are A, values at or
+    above H's lower limit are H.
+    """
+    for rc in CLASSES.values():
+        if rc.upper is None or gd_n0 < rc.upper:
+            return rc.name
+    return "H"  # pragma: no cover - H has no upper limit

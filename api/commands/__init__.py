@@ -1,3 +1,5 @@
 """CLI sub-commands, one module each; every module defines ``add_parser(subparsers)``."""
 
-COMMAND_MODULES: list = []
+from api.commands import road
+
+COMMAND_MODULES: list = [road]
