@@ -1,0 +1,157 @@
+"""Batched fixed-step time integration of ride models.
+
+Method
+------
+Each model is split into a linear part ``x' = A x + B u + E r`` and a residual
+force ``r(x, u)`` (damper law minus its linear reference, bump stop, tyre
+lift-off). One step of length h is
+
+.. math::
+    x_{k+1} = \\Phi x_k + \\Gamma_u u_k + \\Gamma_r r(x_k, u_k),\\quad
+    [\\Phi\\ \\Gamma_u\\ \\Gamma_r] = [I\\ 0\\ 0]\\,
+    \\exp\\!\\left(h\\begin{bmatrix}A & B & E\\\\ 0 & 0 & 0\\end{bmatrix}\\right)
+
+(exact discretisation with the inputs held over the step). The road input u is
+the road velocity ``(z_r[k+1] - z_r[k]) / h``, constant over the step, so the
+linear part is integrated *exactly* for a road that is linear between samples:
+no stability limit and no error from the stiff tyre mode, at any step.
+
+Error and step-size rule: only the residual force is held at its start-of-step
+value (first order). It acts like a stiffness or damping of size ``omega_nl``
+(tyre rate over unsprung mass when the tyre is off the ground, bump-stop rate at
+the wheel over unsprung mass, the damper law's departure from its linear
+reference over unsprung mass), which gives a relative error of order
+``h * omega_nl / 2`` in the residual's effect and instability above
+``h * omega_nl ~ 2``. The rule used: ``h <= 0.2 / omega_nl`` is recommended
+(:func:`models.ride.step_rule`), ``h > 2 / omega_nl`` is rejected, and a run that
+diverges or turns non-finite raises :class:`~roads.errors.InputError` with a
+suggested step. For a Formula Student corner (kt 124.5 kN/m, mu 8.5 kg) the rule
+gives 1.6 ms; 1 ms is the default.
+
+All arrays are shaped ``(batch, ...)``; the time loop runs in Python over
+vectorised batch operations, in chunks whose states are handed to a callback
+(metrics accumulate chunk by chunk, so memory does not grow with duration).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from roads.errors import InputError
+
+__all__ = ["Discrete", "discretise", "integrate"]
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """Exact zero-order-hold discretisation of ``x' = A x + B u + E r``.
+
+    Attributes
+    ----------
+    step : float
+        [s]
+    Phi : ndarray (batch, n, n)
+    Gu : ndarray (batch, n, m)
+    Gr : ndarray (batch, n, q)
+    """
+
+    step: float
+    Phi: np.ndarray
+    Gu: np.ndarray
+    Gr: np.ndarray
+
+
+def discretise(A, B, E, step: float) -> Discrete:
+    """Exact discretisation by the matrix exponential of the augmented matrix.
+
+    Parameters
+    ----------
+    A : ndarray (batch, n, n)
+    B : ndarray (batch, n, m)
+    E : ndarray (batch, n, q)
+    step : float
+        Time step h [s].
+    """
+    if not (np.isfinite(step) and step > 0):
+        raise InputError(f"step = {step!r}: must be > 0 [s]", field="step")
+    A = np.asarray(A, float)
+    nb, n, m, q = A.shape[0], A.shape[1], B.shape[-1], E.shape[-1]
+    M = np.zeros((nb, n + m + q, n + m + q))
+    M[:, :n, :n] = A
+    M[:, :n, n:n + m] = B
+    M[:, :n, n + m:] = E
+    X = scipy.linalg.expm(M * step)
+    return Discrete(step, X[:, :n, :n].copy(), X[:, :n, n:n + m].copy(), X[:, :n, n + m:].copy())
+
+
+def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int = 500,
+              limit: float = 1.0e3, suggest_step: float | None = None):
+    """Integrate a batch over a common (or per-member) road input.
+
+    Parameters
+    ----------
+    disc : Discrete
+    x0 : ndarray (batch, n)
+        Initial state.
+    road_velocity : ndarray (steps, m) or (steps, batch, m)
+        Input held over each step [m/s].
+    residual : callable
+        ``residual(x, u) -> (batch, q)`` residual forces at the start of a step.
+    on_chunk : callable
+        ``on_chunk(k0, X, U, R)`` with the states ``X`` (T, batch, n) at the start
+        of steps ``k0 .. k0+T-1``, their inputs ``U`` and residual forces ``R``.
+    chunk : int
+        Steps per chunk.
+    limit : float
+        A state beyond this magnitude counts as divergence.
+    suggest_step : float, optional
+        Step [s] suggested in the divergence message.
+
+    Returns
+    -------
+    ndarray (batch, n)
+        The final state.
+
+    Raises
+    ------
+    InputError
+        If the run diverges or turns non-finite (step too large).
+    """
+    x = np.array(x0, float)
+    nb, n = x.shape
+    u_all = np.asarray(road_velocity, float)
+    steps = u_all.shape[0]
+    shared = u_all.ndim == 2
+    m = u_all.shape[-1]
+    q = disc.Gr.shape[-1]
+    Mfull = np.concatenate([disc.Phi, disc.Gu, disc.Gr], axis=-1)  # (B, n, n+m+q)
+    z = np.zeros((nb, n + m + q, 1))
+    X = np.empty((chunk, nb, n))
+    U = np.empty((chunk, nb, m))
+    R = np.empty((chunk, nb, q))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k0 in range(0, steps, chunk):
+            T = min(chunk, steps - k0)
+            for j in range(T):
+                u = u_all[k0 + j]
+                r = residual(x, u)
+                X[j] = x
+                U[j] = u
+                R[j] = r
+                z[:, :n, 0] = x
+                z[:, n:n + m, 0] = u
+                z[:, n + m:, 0] = r
+                x = np.matmul(Mfull, z)[:, :, 0]
+            if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(R[:T])):
+                t = (k0 + T) * disc.step
+                hint = f"; use step <= {suggest_step:.3g} s" if suggest_step else "; use a smaller step"
+                raise InputError(
+                    f"simulation diverged (non-finite or unbounded state) before t = {t:.3g} s with "
+                    f"step = {disc.step:.3g} s: the step is too large for the stiffest mode{hint}",
+                    field="step",
+                )
+            on_chunk(k0, X[:T], U[:T], R[:T])
+    return x

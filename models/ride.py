@@ -1,0 +1,484 @@
+"""Vertical ride model assembled from a rigid body and suspension corners.
+
+The quarter car (body heave, one corner) and the half car (heave and pitch, a
+front and a rear corner) are the same physics with a different body: this module
+holds that physics once. A full car (heave, pitch, roll, four corners) fits the
+same frame.
+
+Each corner i carries an unsprung mass on a tyre (rate and damping), joined to
+the body at the point whose vertical displacement is ``G[i] @ q_b`` by a spring
+and damper (given at the damper, with motion ratio MR = wheel/damper travel), an
+optional inerter (at the wheel) and an optional bump stop (at the damper).
+
+State (deviation from static equilibrium, all batched ``(batch, n)``)::
+
+    x = [s_1..s_nc, d_1..d_nc, qdot_b (nb), zdot_u_1..zdot_u_nc]
+
+with ``s_i = z_body_i - z_u_i`` the suspension extension at the wheel and
+``d_i = z_u_i - z_r_i`` the tyre extension. The inputs are the road velocities
+under each wheel. The damper is split into a linear part ``c0`` inside the state
+matrix and a *residual* force (damper law minus ``c0 v``, bump stop, tyre
+lift-off) that the batched integrator feeds back as an input.
+
+Sign conventions (spec/vehicle.md): damper velocity and travel are positive in
+compression, so ``travel = -s/MR`` and ``v_d = -s'/MR``; the damper force has the
+sign of its velocity and pushes body and wheel apart in compression; wheel rate
+``k/MR^2``, wheel damping ``c/MR^2``, wheel force ``F_damper/MR``.
+
+References
+----------
+.. [1] T. D. Gillespie, *Fundamentals of Vehicle Dynamics*, SAE, 1992, ch. 5.
+.. [2] D. Nowlan, "Race Car Damping" part 3 (quarter-car state space).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.integrate import discretise, integrate
+from models.linear import LinearModel
+from models.metrics import RideAccumulator
+from roads.errors import InputError
+
+__all__ = ["RideModel", "state_space", "OUTPUT_KINDS", "residual_function", "check_physical", "G_ACC",
+           "step_rule", "simulate", "RideResult"]
+
+G_ACC = 9.80665  # [m/s^2] standard gravity
+
+#: Per-corner outputs of every ride model, in order.
+OUTPUT_KINDS = ("travel", "damper_velocity", "fz", "body_acc", "suspension_force")
+
+
+@dataclass(frozen=True)
+class RideModel:
+    """Parameters of a batched ride model (arrays shaped ``(batch, ...)``).
+
+    Attributes
+    ----------
+    body_mass : ndarray (batch, nb, nb)
+        Body mass matrix in body coordinates [kg, kg m^2].
+    geometry : ndarray (batch, nc, nb)
+        Row i maps body coordinates to the vertical displacement of corner i [m/m, m/rad].
+    unsprung_mass : ndarray (batch, nc)
+        [kg]
+    spring_rate : ndarray (batch, nc)
+        Spring rate at the damper [N/m].
+    motion_ratio : ndarray (batch, nc)
+        Wheel travel / damper travel [-].
+    damping : ndarray (batch, nc)
+        Linear damping in the state matrix, at the damper [N s/m] (the damper law's
+        reference rate; the rest of the law is a residual force).
+    tyre_rate, tyre_damping : ndarray (batch, nc)
+        [N/m], [N s/m]
+    inertance : ndarray (batch, nc)
+        Inerter between body and wheel, at the wheel [kg].
+    bump_stop_gap : ndarray (batch, nc)
+        Free damper travel in compression from static [m] (inf: none).
+    bump_stop_rate : ndarray (batch, nc)
+        At the damper [N/m].
+    static_tyre_load : ndarray (batch, nc)
+        Static vertical tyre load, aero load included [N].
+    static_travel : ndarray (batch, nc)
+        Static damper compression from the free spring length [m] (reported only).
+    aero_stiffness : ndarray (batch, nb, nc)
+        Generalised body force per metre of ride-height increase at each corner
+        (linearised aero derivatives; zero without aero) [N/m, N m/m].
+    damper : object or None
+        Damper law over the flattened ``(batch*nc,)`` corners (C order) with
+        ``force(v)``; None for a purely linear damper ``damping``.
+    body_names, corner_names : tuple of str
+    body_mode_names : tuple of str
+        Mode name for each body coordinate (``bounce``, ``pitch``).
+    """
+
+    body_mass: np.ndarray
+    geometry: np.ndarray
+    unsprung_mass: np.ndarray
+    spring_rate: np.ndarray
+    motion_ratio: np.ndarray
+    damping: np.ndarray
+    tyre_rate: np.ndarray
+    tyre_damping: np.ndarray
+    inertance: np.ndarray
+    bump_stop_gap: np.ndarray
+    bump_stop_rate: np.ndarray
+    static_tyre_load: np.ndarray
+    static_travel: np.ndarray
+    aero_stiffness: np.ndarray
+    damper: object
+    body_names: tuple
+    corner_names: tuple
+    body_mode_names: tuple
+
+    @property
+    def batch(self) -> int:
+        return self.unsprung_mass.shape[0]
+
+    @property
+    def n_corners(self) -> int:
+        return self.unsprung_mass.shape[1]
+
+    @property
+    def n_body(self) -> int:
+        return self.body_mass.shape[-1]
+
+    @property
+    def n_states(self) -> int:
+        return 3 * self.n_corners + self.n_body
+
+    @property
+    def wheel_rate(self) -> np.ndarray:
+        """k / MR^2 [N/m]."""
+        return self.spring_rate / self.motion_ratio**2
+
+    @property
+    def wheel_damping(self) -> np.ndarray:
+        """c0 / MR^2 [N s/m]."""
+        return self.damping / self.motion_ratio**2
+
+
+def check_physical(model: RideModel, prefix: str = "") -> None:
+    """Reject physically invalid parameters before any analysis or simulation.
+
+    Raises
+    ------
+    InputError
+        Naming the corner, the field, the value and the allowed range.
+    """
+    p = prefix + "." if prefix else ""
+    checks = [
+        ("unsprung_mass", model.unsprung_mass, lambda a: a > 0, "> 0 [kg]"),
+        ("spring_rate", model.spring_rate, lambda a: a > 0, "> 0 [N/m]"),
+        ("motion_ratio", model.motion_ratio, lambda a: a > 0, "> 0 [-]"),
+        ("damper.c", model.damping, lambda a: a >= 0, ">= 0 [N s/m]"),
+        ("tyre.vertical_rate", model.tyre_rate, lambda a: a > 0, "> 0 [N/m]"),
+        ("tyre.vertical_damping", model.tyre_damping, lambda a: a >= 0, ">= 0 [N s/m]"),
+        ("inertance", model.inertance, lambda a: a >= 0, ">= 0 [kg]"),
+        ("bump_stop.gap", model.bump_stop_gap, lambda a: a >= 0, ">= 0 [m]"),
+        ("bump_stop.rate", model.bump_stop_rate, lambda a: a >= 0, ">= 0 [N/m]"),
+        ("static tyre load", model.static_tyre_load, lambda a: a > 0, "> 0 [N] (the car must rest on its tyres)"),
+    ]
+    for name, arr, ok, allowed in checks:
+        arr = np.asarray(arr, float)
+        bad = ~(ok(arr) & ~np.isnan(arr))
+        if np.any(bad):
+            b, c = np.argwhere(bad)[0]
+            corner = model.corner_names[c]
+            where = f" (batch member {b})" if model.batch > 1 else ""
+            raise InputError(f"{p}{corner}.{name} = {arr[b, c]!r}: must be {allowed}{where}",
+                             field=f"{p}{corner}.{name}")
+    masses = np.linalg.eigvalsh(model.body_mass)
+    if np.any(masses <= 0) or np.any(~np.isfinite(masses)):
+        raise InputError(f"{p}body mass and inertia = {masses.min()!r}: must be > 0 [kg, kg m^2]",
+                         field=f"{p}sprung_mass")
+
+
+def _blocks(model: RideModel):
+    """Matrices S, W (velocity maps), M_tot and the force pieces."""
+    B, nc, nb = model.batch, model.n_corners, model.n_body
+    G = model.geometry
+    eye = np.broadcast_to(np.eye(nc), (B, nc, nc))
+    S = np.concatenate([G, -eye], axis=-1)  # s' = S V        (B, nc, nb+nc)
+    W = np.concatenate([np.zeros((B, nc, nb)), eye], axis=-1)  # d' = W V - zr'
+    St, Wt = np.swapaxes(S, -1, -2), np.swapaxes(W, -1, -2)
+    Mb = np.zeros((B, nb + nc, nb + nc))
+    Mb[:, :nb, :nb] = model.body_mass
+    Mb[:, nb:, nb:] = model.unsprung_mass[:, :, None] * np.eye(nc)
+    Mtot = Mb + St @ (model.inertance[:, :, None] * S)
+    return S, W, St, Wt, Mtot
+
+
+def state_space(model: RideModel) -> tuple[LinearModel, dict]:
+    """State-space matrices of the linear part, and the residual-force maps.
+
+    Returns
+    -------
+    linear : LinearModel
+        ``x' = A x + B zr'``; outputs per corner, in :data:`OUTPUT_KINDS` order
+        for each corner (``travel_front``...): damper travel [m] and velocity
+        [m/s] (compression positive), dynamic tyre load [N], vertical body
+        acceleration at the corner [m/s^2], suspension force at the wheel on the body [N].
+    extra : dict
+        ``E`` (batch, n, 2nc): state derivative per unit residual force
+        ``[r_s (on the body, up, at the wheel), r_t (on the wheel, up)]``;
+        ``F`` (batch, p, 2nc): outputs per unit residual force; ``Minv``.
+
+    Notes
+    -----
+    With :math:`V = [\\dot q_b, \\dot z_u]`, :math:`\\dot s = S V`,
+    :math:`\\dot d = W V - \\dot z_r`:
+
+    .. math::
+        M V' = S^T(-K_w s - C_w S V + r_s) + W^T(-K_t d - C_t(WV - \\dot z_r) + r_t) + H (s + d)
+
+    where :math:`M` includes the inertance :math:`S^T B S` and H the aero stiffness.
+    """
+    B, nc, nb = model.batch, model.n_corners, model.n_body
+    n = 3 * nc + nb
+    S, W, St, Wt, Mtot = _blocks(model)
+    Minv = np.linalg.inv(Mtot)
+    Kw = model.wheel_rate[:, :, None] * np.eye(nc)
+    Cw = model.wheel_damping[:, :, None] * np.eye(nc)
+    Kt = model.tyre_rate[:, :, None] * np.eye(nc)
+    Ct = model.tyre_damping[:, :, None] * np.eye(nc)
+    H = np.concatenate([model.aero_stiffness, np.zeros((B, nc, nc))], axis=-2)  # (B, nb+nc, nc)
+
+    A = np.zeros((B, n, n))
+    A[:, :nc, 2 * nc:] = S
+    A[:, nc:2 * nc, 2 * nc:] = W
+    A[:, 2 * nc:, :nc] = Minv @ (-St @ Kw + H)
+    A[:, 2 * nc:, nc:2 * nc] = Minv @ (-Wt @ Kt + H)
+    A[:, 2 * nc:, 2 * nc:] = -Minv @ (St @ Cw @ S + Wt @ Ct @ W)
+    Bm = np.zeros((B, n, nc))
+    Bm[:, nc:2 * nc, :] = -np.eye(nc)
+    Bm[:, 2 * nc:, :] = Minv @ Wt @ Ct
+    E = np.zeros((B, n, 2 * nc))
+    E[:, 2 * nc:, :nc] = Minv @ St
+    E[:, 2 * nc:, nc:] = Minv @ Wt
+
+    MR = model.motion_ratio
+    no = len(OUTPUT_KINDS)
+    p = no * nc
+    C = np.zeros((B, p, n))
+    D = np.zeros((B, p, nc))
+    F = np.zeros((B, p, 2 * nc))
+    G = model.geometry
+    for i in range(nc):
+        o = no * i
+        C[:, o, i] = -1.0 / MR[:, i]  # travel = -s/MR
+        C[:, o + 1, :] = -(1.0 / MR[:, i])[:, None] * A[:, i, :]  # v_d = -s'/MR
+        # tyre load Fz = -kt d - ct (zu' - zr') + r_t
+        C[:, o + 2, nc + i] = -model.tyre_rate[:, i]
+        C[:, o + 2, 2 * nc + nb + i] = -model.tyre_damping[:, i]
+        D[:, o + 2, i] = model.tyre_damping[:, i]
+        F[:, o + 2, nc + i] = 1.0
+        # body acceleration at the corner: G_i qb''
+        acc = np.einsum("bj,bjn->bn", G[:, i, :], A[:, 2 * nc:2 * nc + nb, :])
+        C[:, o + 3, :] = acc
+        D[:, o + 3, :] = np.einsum("bj,bjm->bm", G[:, i, :], Bm[:, 2 * nc:2 * nc + nb, :])
+        F[:, o + 3, :] = np.einsum("bj,bjm->bm", G[:, i, :], E[:, 2 * nc:2 * nc + nb, :])
+        # suspension force at the wheel on the body (linear part; + r_s)
+        C[:, o + 4, i] = -model.wheel_rate[:, i]
+        C[:, o + 4, :] += -model.wheel_damping[:, i][:, None] * A[:, i, :]
+        F[:, o + 4, i] = 1.0
+    outputs = tuple(f"{k}_{c}" for c in model.corner_names for k in OUTPUT_KINDS)
+    states = (tuple(f"s_{c}" for c in model.corner_names) + tuple(f"d_tyre_{c}" for c in model.corner_names)
+              + tuple(f"{b}_dot" for b in model.body_names) + tuple(f"zu_dot_{c}" for c in model.corner_names))
+    # absolute dof displacements with the road at rest: body coordinates from the
+    # corner heights s + d through the pseudo-inverse of G, wheels = d
+    Gp = np.linalg.pinv(G)  # (B, nb, nc)
+    dof = np.zeros((B, nb + nc, n))
+    dof[:, :nb, :nc] = Gp
+    dof[:, :nb, nc:2 * nc] = Gp
+    dof[:, nb:, nc:2 * nc] = np.eye(nc)
+    dof_mass = np.concatenate([np.diagonal(model.body_mass, axis1=-2, axis2=-1), model.unsprung_mass], axis=-1)
+    dof_names = tuple(model.body_names) + tuple(f"z_u_{c}" for c in model.corner_names)
+    mode_names = dict(zip(model.body_names, model.body_mode_names))
+    hop = "wheel_hop" if nc == 1 else None
+    for c in model.corner_names:
+        mode_names[f"z_u_{c}"] = hop or f"{c}_wheel_hop"
+    lin = LinearModel(A, Bm, C, D, states, tuple(f"zr_dot_{c}" for c in model.corner_names), outputs,
+                      dof, dof_names, dof_mass, mode_names)
+    return lin, {"E": E, "F": F, "Minv": Minv, "S": S, "W": W}
+
+
+def residual_function(model: RideModel):
+    """Build ``r(x, zr_dot) -> (batch, 2 nc)``, the residual forces at one instant.
+
+    Parameters
+    ----------
+    model : RideModel
+
+    Returns
+    -------
+    callable
+        ``r(x, zr_dot)`` with ``x`` (batch, n) the state and ``zr_dot`` (batch, nc)
+        the road velocity under each wheel [m/s]. Columns: ``r_s`` = (damper law -
+        damper law at rest - c0 v + bump stop) / MR, on the body at the wheel [N];
+        ``r_t`` = ``max(-Fz, 0)`` on the wheel, which keeps the tyre load
+        ``Fz = Fz0 - kt d - ct d'`` from going negative (lift-off) [N].
+
+    Notes
+    -----
+    The damper law's force at rest (e.g. its gas force) is part of the static
+    equilibrium, so only its change with velocity enters the dynamics.
+    """
+    nc, nb, B = model.n_corners, model.n_body, model.batch
+    S, _, _, _, _ = _blocks(model)
+    inv_mr = 1.0 / model.motion_ratio
+    Sv = -(S * inv_mr[:, :, None])  # v_d = Sv @ V
+    c0 = model.damping
+    gap, kbs = model.bump_stop_gap, model.bump_stop_rate
+    has_bs = bool(np.any(np.isfinite(gap) & (kbs > 0)))
+    gap = np.where(np.isfinite(gap), gap, 0.0)
+    kbs = np.where(np.isfinite(model.bump_stop_gap), kbs, 0.0)
+    fz0, kt, ct = model.static_tyre_load, model.tyre_rate, model.tyre_damping
+    damper = model.damper
+    offset = 0.0 if damper is None else damper.force(np.zeros(B * nc)).reshape(B, nc)
+    iv = slice(2 * nc, None)
+    iu = slice(2 * nc + nb, None)
+
+    def residual(x, zr_dot):
+        r = np.empty((B, 2 * nc))
+        if damper is not None:
+            v = np.einsum("bij,bj->bi", Sv, x[:, iv])
+            f = damper.force(v.reshape(-1)).reshape(B, nc) - offset - c0 * v
+        else:
+            f = np.zeros((B, nc))
+        if has_bs:
+            f += kbs * np.maximum(-x[:, :nc] * inv_mr - gap, 0.0)
+        r[:, :nc] = f * inv_mr
+        fz = fz0 - kt * x[:, nc:2 * nc] - ct * (x[:, iu] - zr_dot)
+        np.maximum(-fz, 0.0, out=r[:, nc:])
+        return r
+
+    return residual
+
+
+def step_rule(model: RideModel) -> tuple[float, float]:
+    """Recommended and largest time step for :func:`simulate` [s].
+
+    Returns
+    -------
+    (recommended, largest) : float
+        ``0.2 / omega_nl`` and ``2 / omega_nl`` with ``omega_nl`` [rad/s] the
+        largest rate at which a residual force acts on an unsprung mass: tyre
+        lift-off ``sqrt(kt/mu)``, the bump stop ``sqrt(kbs/MR^2/mu)``, and the damper
+        law's largest departure from its linear reference ``|dF/dv - c0|/MR^2/mu``
+        (checked over -2..2 m/s). See :mod:`models.integrate`.
+    """
+    mu, mr = model.unsprung_mass, model.motion_ratio
+    w = np.sqrt(model.tyre_rate / mu)
+    kbs = np.where(np.isfinite(model.bump_stop_gap), model.bump_stop_rate, 0.0)
+    w = np.maximum(w, np.sqrt(kbs / mr**2 / mu))
+    if model.damper is not None:
+        v = np.linspace(-2.0, 2.0, 801)
+        nb, nc = model.batch, model.n_corners
+        F = np.asarray(model.damper.force(np.broadcast_to(v, (nb * nc, v.size)).copy()), float).reshape(nb, nc, -1)
+        slope = np.abs(np.diff(F, axis=-1) / np.diff(v) - model.damping[:, :, None]).max(axis=-1)
+        w = np.maximum(w, slope / mr**2 / mu)
+    wmax = float(np.max(w))
+    return 0.2 / wmax, 2.0 / wmax
+
+
+@dataclass(frozen=True)
+class RideResult:
+    """Result of :func:`simulate`.
+
+    Attributes
+    ----------
+    wheels : tuple of str
+    metrics : dict
+        Arrays (batch, n_wheels) per metric (:mod:`models.metrics`).
+    step, settle, duration : float
+        [s]
+    time : ndarray or None
+        Trace times [s] (when traces were kept).
+    traces : dict
+        Name -> (T, batch) arrays: per wheel ``fz_<w>`` [N], ``body_acc_<w>``,
+        ``travel_<w>``, ``damper_velocity_<w>``, ``body_z_<w>`` (absolute body
+        displacement at the corner), ``zr_<w>`` (road), and the body coordinates.
+    """
+
+    wheels: tuple
+    metrics: dict
+    step: float
+    settle: float
+    duration: float
+    time: np.ndarray | None
+    traces: dict
+
+
+def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
+             keep_traces: bool = False, trace_every: int = 1, chunk: int = 500) -> RideResult:
+    """Time-domain simulation of a batch of ride models over a road input.
+
+    Parameters
+    ----------
+    model : RideModel
+        Batch of parameter sets (validated).
+    road_height : ndarray (steps+1, nc) or (steps+1, batch, nc)
+        Road height under each wheel at ``t = k * step`` [m] (delays already applied).
+    step : float
+        Fixed time step [s]; see :func:`step_rule`.
+    settle : float
+        Time discarded before metrics are taken [s].
+    keep_traces : bool
+        Keep time histories (every ``trace_every`` steps).
+
+    Returns
+    -------
+    RideResult
+
+    Raises
+    ------
+    InputError
+        Step larger than the stability limit, settle not shorter than the run, or a
+        diverging run.
+    """
+    check_physical(model)
+    zr = np.asarray(road_height, float)
+    nc = model.n_corners
+    if zr.ndim == 2:
+        zr = zr[:, None, :]
+    if zr.ndim != 3 or zr.shape[-1] != nc or zr.shape[0] < 2:
+        raise InputError(f"road input shape {zr.shape}: must be (steps+1, {nc}) or (steps+1, batch, {nc})")
+    steps = zr.shape[0] - 1
+    rec, largest = step_rule(model)
+    if step > largest:
+        raise InputError(
+            f"step = {step!r}: must be <= {largest:.3g} s for this vehicle (the stiffest residual mode "
+            f"would make the simulation unstable); use step <= {rec:.3g} s", field="step")
+    k_settle = int(round(settle / step))
+    if settle < 0 or k_settle >= steps:
+        raise InputError(f"settle = {settle!r}: must be >= 0 and shorter than the run ({steps * step:.3g} s)",
+                         field="settle")
+    lin, extra = state_space(model)
+    disc = discretise(lin.A, lin.B, extra["E"], step)
+    residual = residual_function(model)
+    u = np.diff(zr, axis=0) / step
+    if u.shape[1] == 1:
+        u = u[:, 0, :]
+    C, D, F = lin.C, lin.D, extra["F"]
+    no = len(OUTPUT_KINDS)
+    acc = RideAccumulator(model.batch, model.corner_names, model.static_tyre_load)
+    traces: dict = {}
+    tr_idx: list = []
+    Gp = np.linalg.pinv(model.geometry)
+
+    def on_chunk(k0, X, U, R):
+        Y = np.einsum("bpn,tbn->tbp", C, X) + np.einsum("bpm,tbm->tbp", D, U) + np.einsum("bpq,tbq->tbp", F, R)
+        travel = Y[..., 0::no]
+        vel = Y[..., 1::no]
+        fz = model.static_tyre_load + Y[..., 2::no]
+        bacc = Y[..., 3::no]
+        j0 = max(k_settle - k0, 0)
+        if j0 < X.shape[0]:
+            acc.add(fz[j0:], bacc[j0:], travel[j0:], vel[j0:])
+        if keep_traces:
+            sel = np.arange((-k0) % trace_every, X.shape[0], trace_every)
+            if sel.size:
+                ks = k0 + sel
+                road = np.broadcast_to(zr[ks], (sel.size, model.batch, nc))
+                bz = X[sel, :, :nc] + X[sel, :, nc:2 * nc] + road
+                tr_idx.append(ks)
+                parts = {"fz": fz[sel], "body_acc": bacc[sel], "travel": travel[sel],
+                         "damper_velocity": vel[sel], "body_z": bz, "zr": road}
+                for key, arr in parts.items():
+                    for i, c in enumerate(model.corner_names):
+                        traces.setdefault(f"{key}_{c}", []).append(arr[..., i])
+                qb = np.einsum("bjc,tbc->tbj", Gp, bz)
+                for j, name in enumerate(model.body_names):
+                    traces.setdefault(name, []).append(qb[..., j])
+
+    integrate(disc, np.zeros((model.batch, lin.A.shape[-1])), u, residual, on_chunk, chunk=chunk,
+              suggest_step=rec)
+    metrics = acc.result()
+    metrics["wheels"] = model.corner_names
+    time = None
+    if keep_traces:
+        time = np.concatenate(tr_idx) * step
+        traces = {k: np.concatenate(v, axis=0) for k, v in traces.items()}
+    return RideResult(model.corner_names, metrics, step, settle, steps * step, time, traces)
