@@ -138,3 +138,59 @@ def reference_damping(damper, size: int, v_ref: float = 0.1) -> np.ndarray:
     """
     v = np.full(size, float(v_ref))
     return (np.asarray(damper.force(v)) - np.asarray(damper.force(-v))) / (2.0 * v_ref)
+
+
+def _as_list(vehicles):
+    from models.vehicle import Vehicle
+    return [vehicles] if isinstance(vehicles, Vehicle) else list(vehicles)
+
+
+def corner_parameters(vehicles, axle: str) -> dict:
+    """Per-corner arrays (batch,) from one vehicle or a batch of vehicles.
+
+    Returns
+    -------
+    dict
+        ``sprung_mass``, ``unsprung_mass``, ``spring_rate``, ``motion_ratio``,
+        ``damping`` (the damper law's linear reference, see :func:`reference_damping`),
+        ``tyre_rate``, ``tyre_damping``, ``inertance``, ``bump_stop_gap``,
+        ``bump_stop_rate`` and ``damper`` (a :class:`~models.dampers.DamperBatch`).
+
+    Raises
+    ------
+    InputError
+        A key the model needs is missing (named by its path).
+    """
+    from models.dampers import DamperBatch
+    from models.vehicle import corner_sprung_mass, require_fields
+
+    vs = _as_list(vehicles)
+    rows = []
+    for v in vs:
+        require_fields(v, [f"{axle}.corner_sprung_mass", f"{axle}.unsprung_mass", f"{axle}.tyre.vertical_rate"],
+                       "the ride models")
+        ax = getattr(v, axle)
+        rows.append(dict(
+            sprung_mass=corner_sprung_mass(v, axle), unsprung_mass=ax.unsprung_mass, spring_rate=ax.spring_rate,
+            motion_ratio=ax.motion_ratio, tyre_rate=ax.tyre.vertical_rate, tyre_damping=ax.tyre.vertical_damping,
+            inertance=ax.inertance,
+            bump_stop_gap=np.inf if ax.bump_stop is None else ax.bump_stop.gap,
+            bump_stop_rate=0.0 if ax.bump_stop is None else ax.bump_stop.rate,
+        ))
+    out = {k: np.array([r[k] for r in rows], float) for k in rows[0]}
+    damper = DamperBatch.from_specs([getattr(v, axle).damper for v in vs])
+    out["damper"] = damper
+    out["damping"] = reference_damping(damper, len(vs))
+    return out
+
+
+def quarter_car_from_vehicle(vehicles, axle: str = "front", g: float = G_ACC) -> RideModel:
+    """Quarter car of one axle's corner, for one vehicle or a batch of vehicles.
+
+    The damper law is the vehicle's (a :class:`~models.dampers.DamperBatch`), with
+    its secant rate over +-0.1 m/s in the state matrix.
+    """
+    p = corner_parameters(vehicles, axle)
+    return quarter_car(p["sprung_mass"], p["unsprung_mass"], p["spring_rate"], p["motion_ratio"], p["damping"],
+                       p["tyre_rate"], p["tyre_damping"], p["inertance"], p["bump_stop_gap"], p["bump_stop_rate"],
+                       damper=p["damper"], corner=axle, g=g)
