@@ -1,0 +1,44 @@
+"""Click maps against the RT12e Öhlins TTX25 low-speed table (Kostrzewski 2021, sec. 4.2)."""
+
+import numpy as np
+import pytest
+
+from models.clicks import RT12E_OHLINS_TTX25_LOW_SPEED as RT12E, click_for, coefficient_at, nearest_click
+from models.damping import damping_ratio
+from roads.errors import InputError
+
+
+def test_listed_clicks_reproduce_table():
+    np.testing.assert_allclose(coefficient_at(RT12E, RT12E["clicks"]), RT12E["coefficient"])
+
+
+def test_interpolation_and_inverse():
+    assert coefficient_at(RT12E, 12.5) == pytest.approx((1550 + 1050) / 2)
+    assert click_for(RT12E, 1300.0) == pytest.approx(12.5)
+    assert click_for(RT12E, coefficient_at(RT12E, 20.0)) == pytest.approx(20.0)
+
+
+def test_nearest_click():
+    assert nearest_click(RT12E, 2100.0) == (7, 2100.0)
+    click, coef = nearest_click(RT12E, 1500.0)
+    assert click == 10 and coef == 1550.0
+    assert nearest_click(RT12E, 100.0)[0] == 25  # below the softest: the end click
+
+
+def test_rt12e_zeta_columns_are_c_over_ccrit():
+    """The thesis's zeta columns are c / C_crit with C_crit front 2160 and rear 2790 N s/m
+    (its sprung-mass critical damping, seed-data.md). Its zetas are rounded and were read
+    from linearised curves, so 12 % relative is the agreement the printed figures allow
+    (click 25 front: 500 / 2160 = 0.23 against 0.25 printed)."""
+    zeta_front = [2.8, 1.9, 1.1, 1.0, 0.7, 0.5, 0.28, 0.25]
+    zeta_rear = [2.05, 1.4, 0.8, 0.73, 0.55, 0.35, 0.20, 0.18]
+    c = np.array(RT12E["coefficient"])
+    np.testing.assert_allclose(c / 2160, zeta_front, rtol=0.12)
+    np.testing.assert_allclose(c / 2790, zeta_rear, rtol=0.12)
+    # the same with the project's C_crit = 2 sqrt(k m): only C_crit matters
+    assert damping_ratio(2100, 1.0, (2160 / 2) ** 2) == pytest.approx(2100 / 2160)
+
+
+def test_out_of_range_click():
+    with pytest.raises(InputError, match="click = 30.0: must be within 4..25"):
+        coefficient_at(RT12E, 30.0)
