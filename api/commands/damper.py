@@ -94,7 +94,7 @@ def run_show(args: argparse.Namespace) -> int:
     for a, s in out["axles"].items():
         z = s["zeta"]
         print(f"\n[{a}] {s['damper']['model']}  m_s = {s['corner_sprung_mass_kg']:.2f} kg  MR = {s['motion_ratio']:g}"
-              f"  C_crit = {s['critical_damping_n_s_m']:.0f} N s/m (at the wheel {s["critical_damping_wheel_n_s_m"]:.0f})")
+              f"  C_crit = {s['critical_damping_n_s_m']:.0f} N s/m (at the wheel {s['critical_damping_wheel_n_s_m']:.0f})")
         c = s["coefficients_n_s_m"]
         print(f"  low speed : compression {c['low_speed_compression']:7.0f} N s/m  zeta {z['low_speed_compression']:.2f}"
               f" | rebound {c['low_speed_rebound']:7.0f} N s/m  zeta {z['low_speed_rebound']:.2f}")
