@@ -1,5 +1,6 @@
 """CLI sub-commands, one module each; every module defines ``add_parser(subparsers)``."""
 
 from api.commands import road
+from api.commands import damper
 
-COMMAND_MODULES: list = [road]
+COMMAND_MODULES: list = [road, damper]
