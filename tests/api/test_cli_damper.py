@@ -1,0 +1,78 @@
+"""``damperopt damper show|fit`` end to end through api.cli.main."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from api.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+VEHICLE = ROOT / "examples" / "ure05e_vehicle.yaml"
+DYNO = ROOT / "examples" / "dyno_peaks_example.csv"
+
+
+def test_show_json(capsys):
+    assert main(["damper", "show", str(VEHICLE), "--axle", "front", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    front = out["axles"]["front"]
+    # URE05e C_crit 4131 N s/m (seed 002 eq. 2.6), rounded in the source
+    assert front["critical_damping_n_s_m"] == pytest.approx(4131, abs=0.5)
+    assert front["zeta"]["low_speed_rebound"] == pytest.approx(3900 / front["critical_damping_n_s_m"])
+    assert front["zeta"]["high_speed_compression"] == pytest.approx(0.363, abs=1e-3)
+    v = [p["velocity_m_s"] for p in front["points"]]
+    assert min(v) == -0.3 and max(v) == 0.3 and 0.05 in v
+
+
+def test_show_text_with_override(capsys):
+    assert main(["damper", "show", str(VEHICLE), "--set", "rear.damper.e_d=0.6"]) == 0
+    text = capsys.readouterr().out
+    assert "[front]" in text and "[rear]" in text and "C_crit = 4131 N s/m" in text
+
+
+def test_fit_writes_yaml_and_plot(tmp_path, capsys):
+    out, png = tmp_path / "damper.yaml", tmp_path / "fit.png"
+    assert main(["damper", "fit", str(DYNO), "--model", "dual_rate", "--out", str(out), "--plot", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert "RMS residual:" in text
+    damper = yaml.safe_load(out.read_text())["damper"]
+    # examples/dyno_peaks_example.csv was made from c = 3000, e_d = 0.3, knee 0.05, c_high 1500,
+    # gas 60 N with 1 % + 2 N noise on 20 points: a few % is what 20 noisy points allow
+    assert damper["c"] == pytest.approx(3000, rel=0.03) and damper["knee"] == pytest.approx(0.05, rel=0.05)
+    assert png.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("model", ["four_way", "table"])
+def test_fit_other_models_json(model, capsys):
+    assert main(["damper", "fit", str(DYNO), "--model", model, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["model"] == model and out["rms_residual_n"] < 15
+
+
+def test_force_velocity_plot(tmp_path):
+    from models.dampers import DualRateDamper
+    from optimizer.plots.dampers import plot_force_velocity
+
+    p = tmp_path / "fv.png"
+    plot_force_velocity({"old": DualRateDamper(c=11000, e_d=0.27, knee=0.05, c_high=3000),
+                         "new": DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)}, p, critical_damping=4131)
+    assert p.stat().st_size > 1000
+
+
+def _peaks_csv(tmp_path, text):
+    p = tmp_path / "dyno.csv"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("argv_tail, content, message", [
+    (["damper", "fit", "{csv}", "--model", "table"], "speed,force\n0.1,100\n", "missing columns: need velocity_m_s,force_N"),
+    (["damper", "show", str(VEHICLE), "--set", "front.damper.cc=1"], None, "unknown path 'front.damper.cc'"),
+    (["damper", "show", str(VEHICLE), "--set", "front.damper.e_d=1.5"], None, "front.damper.e_d = 1.5"),
+])
+def test_bad_input_exits_2(tmp_path, capsys, argv_tail, content, message):
+    argv = [a.replace("{csv}", str(_peaks_csv(tmp_path, content))) if content else a for a in argv_tail]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
