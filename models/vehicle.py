@@ -194,40 +194,7 @@ def parse_vehicle(data: Any, where: str = "") -> Vehicle:
             raw = dict(raw)
             raw["damper"] = parse_damper(raw["damper"], f"{prefix}{axle}.damper")
             data[axle] = raw
-    try:
-        return parse(Vehicle, data, where)
-    except AttributeError:
-        # Guard: roads.spec._walk raises AttributeError on an unknown key in a model
-        # without a 'kind'/'model' field (reported to its owner). Format locally;
-        # remove this branch once roads.spec is fixed.
-        return _parse_fallback(data, where)
-
-
-def _parse_fallback(data: dict, where: str) -> Vehicle:
-    try:
-        return Vehicle.model_validate(data)
-    except pydantic.ValidationError as exc:
-        lines, first = [], None
-        for err in exc.errors():
-            loc = [str(p) for p in err["loc"]]
-            path = ".".join(([where] if where else []) + loc)
-            first = first or path
-            if err["type"] == "extra_forbidden":
-                model: Any = Vehicle
-                node: Any = data
-                for part in loc[:-1]:
-                    node = node.get(part, {}) if isinstance(node, dict) else {}
-                    model = _model_at(model, part, node) if model is not None else None
-                keys = sorted(getattr(model, "model_fields", {}) or [])
-                lines.append(f"{path}: unknown key" + (f" (allowed keys: {', '.join(keys)})" if keys else ""))
-            elif err["type"] == "missing":
-                lines.append(f"{path}: required field is missing")
-            else:
-                msg = err["msg"].removeprefix("Value error, ")
-                value = err.get("input")
-                shown = "" if isinstance(value, dict) else f" = {value!r}"
-                lines.append(f"{path}{shown}: {msg}" if path else msg)
-        raise InputError("; ".join(lines), field=first) from None
+    return parse(Vehicle, data, where)
 
 
 def load_vehicle(path_or_dict: str | Path | dict | Vehicle, overrides: Sequence[str] = ()) -> Vehicle:

@@ -65,7 +65,8 @@ def _walk(model: type[pydantic.BaseModel], loc: tuple) -> tuple[tuple, type[pyda
                 part = next(k for k, f in alias_owner.model_fields.items() if f.alias == part)
         if owner is None:
             # a discriminator tag: keep walking in the member it names
-            tagged = [m for m in current if part in str(m.model_fields.get("kind", m.model_fields.get("model", "")).annotation)]
+            tagged = [m for m in current for tag in ("kind", "model")
+                      if tag in m.model_fields and part in str(m.model_fields[tag].annotation)]
             if tagged:
                 current = tagged[:1]
                 continue
