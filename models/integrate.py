@@ -91,6 +91,9 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
               limit: float = 1.0e3, suggest_step: float | None = None):
     """Integrate a batch over a common (or per-member) road input.
 
+    Internally the batch is the *last* axis (structure of arrays), so every state
+    is a contiguous row and one step costs a handful of vector operations.
+
     Parameters
     ----------
     disc : Discrete
@@ -99,10 +102,12 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
     road_velocity : ndarray (steps, m) or (steps, batch, m)
         Input held over each step [m/s].
     residual : callable
-        ``residual(x, u) -> (batch, q)`` residual forces at the start of a step.
+        ``residual(x, u) -> (r, aux)`` with ``x`` (n, batch), ``u`` (m, batch or 1):
+        the residual forces ``r`` (q, batch) at the start of a step and any
+        auxiliary outputs ``aux`` (a, batch) worth keeping (damper velocity, tyre load).
     on_chunk : callable
-        ``on_chunk(k0, X, U, R)`` with the states ``X`` (T, batch, n) at the start
-        of steps ``k0 .. k0+T-1``, their inputs ``U`` and residual forces ``R``.
+        ``on_chunk(k0, Z, AUX)`` with ``Z`` (T, n+m+q, batch) = states, inputs and
+        residual forces at the start of steps ``k0 .. k0+T-1`` and ``AUX`` (T, a, batch).
     chunk : int
         Steps per chunk.
     limit : float
@@ -120,32 +125,33 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
     InputError
         If the run diverges or turns non-finite (step too large).
     """
-    x = np.array(x0, float)
-    nb, n = x.shape
+    x = np.ascontiguousarray(np.asarray(x0, float).T)  # (n, B)
+    n, nb = x.shape
     u_all = np.asarray(road_velocity, float)
     steps = u_all.shape[0]
-    shared = u_all.ndim == 2
-    m = u_all.shape[-1]
+    u_all = u_all[:, :, None] if u_all.ndim == 2 else np.swapaxes(u_all, 1, 2)  # (steps, m, B or 1)
+    m = u_all.shape[1]
     q = disc.Gr.shape[-1]
-    Mfull = np.concatenate([disc.Phi, disc.Gu, disc.Gr], axis=-1)  # (B, n, n+m+q)
-    z = np.zeros((nb, n + m + q, 1))
-    X = np.empty((chunk, nb, n))
-    U = np.empty((chunk, nb, m))
-    R = np.empty((chunk, nb, q))
+    K = n + m + q
+    Mt = np.ascontiguousarray(np.concatenate([disc.Phi, disc.Gu, disc.Gr], axis=-1).transpose(1, 2, 0))
+    prod = np.empty((n, K, nb))
+    Z = np.empty((chunk, K, nb))
+    AUX = None
     with np.errstate(over="ignore", invalid="ignore"):
         for k0 in range(0, steps, chunk):
             T = min(chunk, steps - k0)
             for j in range(T):
-                u = u_all[k0 + j]
-                r = residual(x, u)
-                X[j] = x
-                U[j] = u
-                R[j] = r
-                z[:, :n, 0] = x
-                z[:, n:n + m, 0] = u
-                z[:, n + m:, 0] = r
-                x = np.matmul(Mfull, z)[:, :, 0]
-            if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(R[:T])):
+                z = Z[j]
+                z[:n] = x
+                z[n:n + m] = u_all[k0 + j]
+                r, aux = residual(x, z[n:n + m])
+                z[n + m:] = r
+                if AUX is None:
+                    AUX = np.empty((chunk, aux.shape[0], nb))
+                AUX[j] = aux
+                np.multiply(Mt, z[None], out=prod)
+                x = prod.sum(axis=1)
+            if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(Z[:T])):
                 t = (k0 + T) * disc.step
                 hint = f"; use step <= {suggest_step:.3g} s" if suggest_step else "; use a smaller step"
                 raise InputError(
@@ -153,5 +159,5 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
                     f"step = {disc.step:.3g} s: the step is too large for the stiffest mode{hint}",
                     field="step",
                 )
-            on_chunk(k0, X[:T], U[:T], R[:T])
-    return x
+            on_chunk(k0, Z[:T], AUX[:T])
+    return np.ascontiguousarray(x.T)

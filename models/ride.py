@@ -43,7 +43,7 @@ from models.metrics import RideAccumulator
 from roads.errors import InputError
 
 __all__ = ["RideModel", "state_space", "OUTPUT_KINDS", "residual_function", "check_physical", "G_ACC",
-           "step_rule", "simulate", "RideResult"]
+           "step_rule", "simulate", "RideResult", "DamperTable"]
 
 G_ACC = 9.80665  # [m/s^2] standard gravity
 
@@ -284,56 +284,159 @@ def state_space(model: RideModel) -> tuple[LinearModel, dict]:
     return lin, {"E": E, "F": F, "Minv": Minv, "S": S, "W": W}
 
 
-def residual_function(model: RideModel):
-    """Build ``r(x, zr_dot) -> (batch, 2 nc)``, the residual forces at one instant.
+def _subset(damper, index, size):
+    """The members ``index`` of a DamperBatch (any batch with array fields of length size)."""
+    fields = getattr(damper, "__dataclass_fields__", None)
+    if not fields:
+        return damper if len(index) == size else damper
+    kw = {}
+    for name in fields:
+        val = getattr(damper, name)
+        kw[name] = val[index] if isinstance(val, np.ndarray) and val.shape[:1] == (size,) else val
+    return type(damper)(**kw)
+
+
+@dataclass(frozen=True)
+class DamperTable:
+    """A batch of damper laws tabulated for fast evaluation inside the time loop.
+
+    The law's own ``force`` is sampled once on a grid uniform in
+    ``u = asinh(v / v_s)`` (``v_s`` = 20 mm/s, |v| <= 20 m/s, 2001 points: 0.15 mm/s
+    spacing at rest, 0.4 mm/s at 50 mm/s, 8 mm/s at 1 m/s) and interpolated
+    linearly in u. ``max_error`` is the largest difference from the law at the
+    interval midpoints [N] (at a knee of a piecewise-linear law it is about
+    slope change x spacing / 4, i.e. well under 1 N).
+
+    Attributes
+    ----------
+    force : ndarray (size * points,)
+        Tabulated forces, member-major [N].
+    points, v_s, u_max : float
+        Grid definition.
+    max_error : float
+        [N]
+    """
+
+    force: np.ndarray
+    points: int
+    v_s: float
+    u_max: float
+    max_error: float
+
+    @classmethod
+    def build(cls, damper, size: int, points: int = 2001, v_s: float = 0.02, v_max: float = 20.0):
+        """Tabulate ``damper`` (``size`` members); the error is checked on up to 64 of them."""
+        u_max = float(np.arcsinh(v_max / v_s))
+        u = np.linspace(-u_max, u_max, points)
+        v = v_s * np.sinh(u)
+        F = np.asarray(damper.force(np.broadcast_to(v, (size, points)).copy()), float)
+        um = 0.5 * (u[1:] + u[:-1])
+        check = np.unique(np.linspace(0, size - 1, min(size, 64)).astype(int))
+        sub = _subset(damper, check, size)
+        Fm = np.asarray(sub.force(np.broadcast_to(v_s * np.sinh(um), (check.size, points - 1)).copy()), float)
+        Fc = F[check]
+        err = float(np.max(np.abs(0.5 * (Fc[:, 1:] + Fc[:, :-1]) - Fm))) if size else 0.0
+        return cls(np.ascontiguousarray(F.ravel()), points, v_s, u_max, err)
+
+    def evaluator(self, index: np.ndarray):
+        """``f(v)`` for the members ``index`` (1-D), v the same shape [m/s] -> [N]."""
+        N, tab = self.points, self.force
+        scale = (N - 1) / (2.0 * self.u_max)
+        inv_vs, um = 1.0 / self.v_s, self.u_max
+        off = np.asarray(index, np.intp) * N
+
+        def f(v):
+            fi = (np.arcsinh(v * inv_vs) + um) * scale
+            i0 = np.clip(fi.astype(np.intp), 0, N - 2)
+            w = fi - i0
+            j = i0 + off
+            f0 = tab[j]
+            return f0 + w * (tab[j + 1] - f0)
+
+        return f
+
+
+def residual_function(model: RideModel, tabulate: bool = True):
+    """Build ``r(x, zr_dot) -> (r, aux)``, the residual forces at one instant.
 
     Parameters
     ----------
     model : RideModel
+    tabulate : bool
+        Evaluate the damper law through a :class:`DamperTable` (fast; error
+        ``table.max_error``) instead of calling its ``force`` every step.
 
     Returns
     -------
     callable
-        ``r(x, zr_dot)`` with ``x`` (batch, n) the state and ``zr_dot`` (batch, nc)
-        the road velocity under each wheel [m/s]. Columns: ``r_s`` = (damper law -
-        damper law at rest - c0 v + bump stop) / MR, on the body at the wheel [N];
-        ``r_t`` = ``max(-Fz, 0)`` on the wheel, which keeps the tyre load
-        ``Fz = Fz0 - kt d - ct d'`` from going negative (lift-off) [N].
+        ``r(x, zr_dot)`` with ``x`` (n, batch) the state and ``zr_dot`` (nc, batch
+        or 1) the road velocity under each wheel [m/s] (batch last). ``r`` (2nc, batch):
+        ``r_s`` = (damper law - law at rest - c0 v + bump stop) / MR, on the body at
+        the wheel [N]; ``r_t`` = ``max(-Fz, 0)`` on the wheel, which keeps the tyre
+        load ``Fz = Fz0 - kt d - ct d'`` from going negative (lift-off) [N].
+        ``aux`` (2nc, batch): damper velocity [m/s] and tyre load Fz >= 0 [N].
+    table : DamperTable or None
+        Attribute of the returned callable.
 
     Notes
     -----
-    The damper law's force at rest (e.g. its gas force) is part of the static
+    The damper law's force at rest (its gas force) is part of the static
     equilibrium, so only its change with velocity enters the dynamics.
     """
     nc, nb, B = model.n_corners, model.n_body, model.batch
     S, _, _, _, _ = _blocks(model)
-    inv_mr = 1.0 / model.motion_ratio
-    Sv = -(S * inv_mr[:, :, None])  # v_d = Sv @ V
-    c0 = model.damping
-    gap, kbs = model.bump_stop_gap, model.bump_stop_rate
-    has_bs = bool(np.any(np.isfinite(gap) & (kbs > 0)))
-    gap = np.where(np.isfinite(gap), gap, 0.0)
-    kbs = np.where(np.isfinite(model.bump_stop_gap), kbs, 0.0)
-    fz0, kt, ct = model.static_tyre_load, model.tyre_rate, model.tyre_damping
+    inv_mr = (1.0 / model.motion_ratio).T.copy()  # (nc, B)
+    Sv = -(S * (1.0 / model.motion_ratio)[:, :, None])  # (B, nc, nb+nc)
+    terms = [[(2 * nc + j, Sv[:, i, j].copy()) for j in range(nb + nc) if np.any(Sv[:, i, j] != 0)]
+             for i in range(nc)]
+    c0 = model.damping.T.copy()
+    gapT = np.where(np.isfinite(model.bump_stop_gap), model.bump_stop_gap, 0.0).T.copy()
+    kbsT = np.where(np.isfinite(model.bump_stop_gap), model.bump_stop_rate, 0.0).T.copy()
+    has_bs = [bool(np.any(kbsT[i] > 0)) for i in range(nc)]
+    fz0, kt, ct = model.static_tyre_load.T.copy(), model.tyre_rate.T.copy(), model.tyre_damping.T.copy()
+    has_ct = [bool(np.any(ct[i] != 0)) for i in range(nc)]
     damper = model.damper
-    offset = 0.0 if damper is None else damper.force(np.zeros(B * nc)).reshape(B, nc)
-    iv = slice(2 * nc, None)
-    iu = slice(2 * nc + nb, None)
+    table = None
+    laws = []
+    if damper is not None:
+        offset = np.asarray(damper.force(np.zeros(B * nc)), float).reshape(B, nc).T.copy()
+        if tabulate:
+            table = DamperTable.build(damper, B * nc)
+        for i in range(nc):
+            idx = np.arange(B) * nc + i
+            if table is not None:
+                laws.append(table.evaluator(idx))
+            elif nc == 1:
+                laws.append(damper.force)
+            else:
+                laws.append(None)
+    iu = 2 * nc + nb
 
     def residual(x, zr_dot):
-        r = np.empty((B, 2 * nc))
-        if damper is not None:
-            v = np.einsum("bij,bj->bi", Sv, x[:, iv])
-            f = damper.force(v.reshape(-1)).reshape(B, nc) - offset - c0 * v
-        else:
-            f = np.zeros((B, nc))
-        if has_bs:
-            f += kbs * np.maximum(-x[:, :nc] * inv_mr - gap, 0.0)
-        r[:, :nc] = f * inv_mr
-        fz = fz0 - kt * x[:, nc:2 * nc] - ct * (x[:, iu] - zr_dot)
-        np.maximum(-fz, 0.0, out=r[:, nc:])
-        return r
+        r = np.empty((2 * nc, B))
+        aux = np.empty((2 * nc, B))
+        if damper is not None and not tabulate and nc > 1:
+            vall = np.stack([sum(c * x[j] for j, c in terms[i]) for i in range(nc)], axis=-1)
+            fall = np.asarray(damper.force(vall.reshape(-1)), float).reshape(B, nc).T
+        for i in range(nc):
+            v = sum(c * x[j] for j, c in terms[i])
+            aux[i] = v
+            if damper is not None:
+                fd = fall[i] if laws[i] is None else laws[i](v)
+                f = fd - offset[i] - c0[i] * v
+            else:
+                f = np.zeros(B)
+            if has_bs[i]:
+                f += kbsT[i] * np.maximum(-x[i] * inv_mr[i] - gapT[i], 0.0)
+            r[i] = f * inv_mr[i]
+            fz = fz0[i] - kt[i] * x[nc + i]
+            if has_ct[i]:
+                fz -= ct[i] * (x[iu + i] - zr_dot[i])
+            np.maximum(-fz, 0.0, out=r[nc + i])
+            np.maximum(fz, 0.0, out=aux[nc + i])
+        return r, aux
 
+    residual.table = table
     return residual
 
 
@@ -392,7 +495,8 @@ class RideResult:
 
 
 def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
-             keep_traces: bool = False, trace_every: int = 1, chunk: int = 500) -> RideResult:
+             keep_traces: bool = False, trace_every: int = 1, chunk: int = 500,
+             tabulate: bool = True) -> RideResult:
     """Time-domain simulation of a batch of ride models over a road input.
 
     Parameters
@@ -407,6 +511,9 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
         Time discarded before metrics are taken [s].
     keep_traces : bool
         Keep time histories (every ``trace_every`` steps).
+    tabulate : bool
+        Evaluate the damper law from a :class:`DamperTable` (default; see there
+        for its error) or call the law every step.
 
     Returns
     -------
@@ -437,44 +544,51 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
                          field="settle")
     lin, extra = state_space(model)
     disc = discretise(lin.A, lin.B, extra["E"], step)
-    residual = residual_function(model)
+    residual = residual_function(model, tabulate=tabulate)
     u = np.diff(zr, axis=0) / step
     if u.shape[1] == 1:
         u = u[:, 0, :]
-    C, D, F = lin.C, lin.D, extra["F"]
     no = len(OUTPUT_KINDS)
+    n, m = lin.A.shape[-1], nc
+    # body acceleration at each corner: sparse rows of [C D F] over Z = [x, u, r]
+    CDF = np.concatenate([lin.C, lin.D, extra["F"]], axis=-1)  # (B, p, K)
+    acc_terms = [[(k, CDF[:, no * i + 3, k].copy()) for k in range(CDF.shape[-1]) if np.any(CDF[:, no * i + 3, k] != 0)]
+                 for i in range(nc)]
+    inv_mr = (1.0 / model.motion_ratio).T.copy()
     acc = RideAccumulator(model.batch, model.corner_names, model.static_tyre_load)
     traces: dict = {}
     tr_idx: list = []
     Gp = np.linalg.pinv(model.geometry)
 
-    def on_chunk(k0, X, U, R):
-        Y = np.einsum("bpn,tbn->tbp", C, X) + np.einsum("bpm,tbm->tbp", D, U) + np.einsum("bpq,tbq->tbp", F, R)
-        travel = Y[..., 0::no]
-        vel = Y[..., 1::no]
-        fz = model.static_tyre_load + Y[..., 2::no]
-        bacc = Y[..., 3::no]
+    def on_chunk(k0, Z, AUX):
         j0 = max(k_settle - k0, 0)
-        if j0 < X.shape[0]:
-            acc.add(fz[j0:], bacc[j0:], travel[j0:], vel[j0:])
-        if keep_traces:
-            sel = np.arange((-k0) % trace_every, X.shape[0], trace_every)
-            if sel.size:
-                ks = k0 + sel
-                road = np.broadcast_to(zr[ks], (sel.size, model.batch, nc))
-                bz = X[sel, :, :nc] + X[sel, :, nc:2 * nc] + road
-                tr_idx.append(ks)
-                parts = {"fz": fz[sel], "body_acc": bacc[sel], "travel": travel[sel],
-                         "damper_velocity": vel[sel], "body_z": bz, "zr": road}
-                for key, arr in parts.items():
-                    for i, c in enumerate(model.corner_names):
-                        traces.setdefault(f"{key}_{c}", []).append(arr[..., i])
-                qb = np.einsum("bjc,tbc->tbj", Gp, bz)
-                for j, name in enumerate(model.body_names):
-                    traces.setdefault(name, []).append(qb[..., j])
+        sel = np.arange((-k0) % trace_every, Z.shape[0], trace_every) if keep_traces else np.arange(0)
+        if j0 >= Z.shape[0] and sel.size == 0:
+            return
+        travel = -Z[:, :nc, :] * inv_mr[None]
+        vel = AUX[:, :nc, :]
+        fz = AUX[:, nc:, :]
+        bacc = np.empty_like(travel)
+        for i in range(nc):
+            bacc[:, i, :] = sum(c * Z[:, k, :] for k, c in acc_terms[i])
+        sw = lambda a: np.swapaxes(a, 1, 2)  # noqa: E731  (T, nc, B) -> (T, B, nc)
+        if j0 < Z.shape[0]:
+            acc.add(sw(fz[j0:]), sw(bacc[j0:]), sw(travel[j0:]), sw(vel[j0:]))
+        if sel.size:
+            ks = k0 + sel
+            road = np.broadcast_to(zr[ks], (sel.size, model.batch, nc))
+            bz = sw(Z[sel, :nc, :] + Z[sel, nc:2 * nc, :]) + road
+            tr_idx.append(ks)
+            parts = {"fz": sw(fz[sel]), "body_acc": sw(bacc[sel]), "travel": sw(travel[sel]),
+                     "damper_velocity": sw(vel[sel]), "body_z": bz, "zr": road}
+            for key, arr in parts.items():
+                for i, c in enumerate(model.corner_names):
+                    traces.setdefault(f"{key}_{c}", []).append(np.array(arr[..., i]))
+            qb = np.einsum("bjc,tbc->tbj", Gp, bz)
+            for jj, name in enumerate(model.body_names):
+                traces.setdefault(name, []).append(qb[..., jj])
 
-    integrate(disc, np.zeros((model.batch, lin.A.shape[-1])), u, residual, on_chunk, chunk=chunk,
-              suggest_step=rec)
+    integrate(disc, np.zeros((model.batch, n)), u, residual, on_chunk, chunk=chunk, suggest_step=rec)
     metrics = acc.result()
     metrics["wheels"] = model.corner_names
     time = None

@@ -1,0 +1,41 @@
+"""``damperopt analyse VEHICLE.yaml --model eighth|quarter|half [--corner front|rear] [--json]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from models.analysis import ANALYSE_MODELS, analyse_vehicle
+from models.vehicle import load_vehicle
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("analyse", help="linear analysis: modes, natural frequencies, damping ratios",
+                       description="Eigenvalues, natural frequencies, damping ratios and mode shapes of the "
+                                   "eighth, quarter or half car, with critical damping and static deflection.")
+    p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
+    p.add_argument("--model", choices=ANALYSE_MODELS, default="quarter")
+    p.add_argument("--corner", choices=("front", "rear"), default="front")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    vehicle = load_vehicle(args.vehicle_file, args.overrides)
+    out = analyse_vehicle(vehicle, args.model, args.corner)
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"{args.model} car" + (f", {out['corner']} corner" if "corner" in out else ""))
+    print(f"{'mode':<18}{'f_n [Hz]':>10}{'zeta [-]':>10}{'eigenvalue [1/s]':>28}")
+    for m in out["modes"]:
+        re, im = m["eigenvalue"]
+        print(f"{m['name']:<18}{m['natural_frequency_hz']:>10.3f}{m['damping_ratio']:>10.3f}{re:>14.3f}{im:+13.3f}i")
+    for c, cd in out["critical_damping"].items():
+        sd = out["static_deflection_m"][c]
+        print(f"{c}: C_crit 2*sqrt(k*m) = {cd['spec_convention_at_damper_n_s_m']:.0f} N s/m at the damper "
+              f"(physical, zeta_wheel = 1: {cd['physical_at_damper_n_s_m']:.0f}); reference c = "
+              f"{cd['reference_damping_at_damper_n_s_m']:.0f} N s/m; static deflection {sd['wheel'] * 1e3:.1f} mm "
+              f"at the wheel, {sd['damper'] * 1e3:.1f} mm at the damper")
+    return 0

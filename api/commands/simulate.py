@@ -1,0 +1,51 @@
+"""``damperopt simulate VEHICLE.yaml SCENARIO.yaml --model quarter|half [--corner front|rear] [--set P=V ...]
+[--out traces.csv] [--json]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from models.scenarios import RIDE_MODELS, run_scenario
+from models.vehicle import load_vehicle
+from roads.spec import load_document
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate one ride scenario and print its metrics",
+                       description="Run a straight_line or bump scenario with the quarter or half car and print "
+                                   "the ride metrics per wheel (front/rear).")
+    p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
+    p.add_argument("scenario_file", metavar="SCENARIO.yaml")
+    p.add_argument("--model", choices=RIDE_MODELS, default="quarter")
+    p.add_argument("--corner", choices=("front", "rear"), default="front")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
+                   help="override a vehicle field, e.g. front.damper.c=3000 (repeatable)")
+    p.add_argument("--out", metavar="traces.csv", help="write the time histories as CSV")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    vehicle = load_vehicle(args.vehicle_file, args.overrides)
+    doc = load_document(args.scenario_file)
+    out = run_scenario(vehicle, doc, args.model, args.corner, keep_traces=bool(args.out),
+                       base_dir=Path(args.scenario_file).resolve().parent)
+    res = out.pop("result")
+    if args.out:
+        names = sorted(res.traces)
+        data = np.column_stack([res.time] + [res.traces[k][:, 0] for k in names])
+        np.savetxt(args.out, data, delimiter=",", header=",".join(["t_s"] + names), comments="", fmt="%.9g")
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"{out['model']} car, {out['scenario']}")
+    for wheel, m in out["metrics"].items():
+        if wheel == "sprung_mass":
+            print("sprung mass: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items()))
+            continue
+        print(f"{wheel}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if isinstance(v, float)))
+    return 0

@@ -1,0 +1,94 @@
+"""Linear analysis of a vehicle file: the document behind ``damperopt analyse``.
+
+One function, :func:`analyse_vehicle`, serves the CLI and the HTTP API. Damper
+laws are linearised at their secant rate over +-0.1 m/s
+(:func:`models.quarter_car.reference_damping`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models.linear import modes
+from models.ride import G_ACC, state_space
+from roads.errors import InputError
+
+__all__ = ["ANALYSE_MODELS", "analyse_vehicle"]
+
+ANALYSE_MODELS = ("eighth", "quarter", "half")
+
+
+def _corner_info(vehicle, axle: str) -> dict:
+    from models.dampers import DamperBatch
+    from models.eighth_car import eighth_car
+    from models.quarter_car import reference_damping
+    from models.vehicle import corner_sprung_mass
+
+    ax = getattr(vehicle, axle)
+    ms = corner_sprung_mass(vehicle, axle)
+    d = DamperBatch.from_specs([ax.damper])
+    c0 = float(reference_damping(d, 1)[0])
+    gas = float(np.asarray(d.force(np.zeros(1)))[0])
+    e = eighth_car(ms, ax.spring_rate, ax.motion_ratio, c0, ax.inertance)
+    return {
+        "eighth": e,
+        "critical_damping": {
+            "spec_convention_at_damper_n_s_m": e.critical_damping_spec,
+            "physical_at_damper_n_s_m": e.critical_damping_damper,
+            "at_wheel_n_s_m": e.critical_damping_wheel,
+            "reference_damping_at_damper_n_s_m": c0,
+            "damping_ratio_spec_convention": e.damping_ratio_spec,
+            "damping_ratio_physical": e.damping_ratio,
+        },
+        "static_deflection_m": {
+            "wheel": e.static_deflection_wheel * (1.0 - gas / (ms * G_ACC * ax.motion_ratio)),
+            "damper": e.static_deflection_damper * (1.0 - gas / (ms * G_ACC * ax.motion_ratio)),
+        },
+    }
+
+
+def analyse_vehicle(vehicle, model: str = "quarter", corner: str = "front") -> dict:
+    """Linear analysis as a JSON-ready dict (spec/interfaces.md, ``analyse``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    model : {"eighth", "quarter", "half"}
+    corner : {"front", "rear"}
+        For the eighth and quarter car.
+
+    Returns
+    -------
+    dict
+        ``model``, ``corner``, ``modes`` (sorted by natural frequency, each with
+        ``name``, ``eigenvalue`` [re, im], ``natural_frequency_hz``,
+        ``damping_ratio``, ``shape``), ``critical_damping`` and
+        ``static_deflection_m`` per corner, and ``state_matrix``.
+    """
+    from models.eighth_car import eighth_car_state_space
+    from models.half_car import half_car_from_vehicle
+    from models.quarter_car import quarter_car_from_vehicle
+
+    if model not in ANALYSE_MODELS:
+        raise InputError(f"model = {model!r}: must be one of {', '.join(ANALYSE_MODELS)}", field="model")
+    if corner not in ("front", "rear"):
+        raise InputError(f"corner = {corner!r}: must be front or rear", field="corner")
+    corners = (corner,) if model in ("eighth", "quarter") else ("front", "rear")
+    info = {c: _corner_info(vehicle, c) for c in corners}
+    if model == "eighth":
+        lin = eighth_car_state_space(info[corner]["eighth"])
+    elif model == "quarter":
+        lin = state_space(quarter_car_from_vehicle(vehicle, corner))[0].select(0)
+    else:
+        lin = state_space(half_car_from_vehicle(vehicle))[0].select(0)
+    out = {
+        "model": model,
+        "modes": [m.to_dict() for m in modes(lin)],
+        "critical_damping": {c: info[c]["critical_damping"] for c in corners},
+        "static_deflection_m": {c: info[c]["static_deflection_m"] for c in corners},
+        "states": list(lin.state_names),
+        "state_matrix": np.asarray(lin.A).tolist(),
+    }
+    if model != "half":
+        out["corner"] = corner
+    return out
