@@ -2,5 +2,6 @@
 
 from api.commands import road
 from api.commands import damper
+from api.commands import analyse, simulate
 
-COMMAND_MODULES: list = [road, damper]
+COMMAND_MODULES: list = [road, damper, analyse, simulate]
