@@ -210,7 +210,7 @@ def coulomb_equivalent_damping(friction, amplitude, omega):
 
 @dataclass(frozen=True)
 class EighthCar:
-    """First-principles properties of an eighth car (all SI).
+    r"""First-principles properties of an eighth car (all SI).
 
     Attributes
     ----------
@@ -254,7 +254,7 @@ class EighthCar:
 
 
 def eighth_car(mass, spring_rate, motion_ratio=1.0, damping=0.0, inertance=0.0, g: float = G_ACC) -> EighthCar:
-    """Eighth-car properties from parameters at the damper.
+    r"""Eighth-car properties from parameters at the damper.
 
     Parameters
     ----------
