@@ -24,7 +24,7 @@ from models.dampers import DamperSpec, damper_force
 from optimizer.windows import Interval, box_corners
 from roads.errors import InputError
 
-__all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "CSV_COLUMNS"]
+__all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "revalving_from_dict", "CSV_COLUMNS"]
 
 DEFAULT_VELOCITIES = (0.0125, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3)
 """Dyno velocities [m/s] of spec/jobs.md."""
@@ -74,9 +74,10 @@ class AxleRevalving:
 
 def axle_revalving(
     axle: str,
-    current: DamperSpec,
+    window_damper: DamperSpec,
     intervals: Mapping[str, Interval],
     velocities: Sequence[float] = DEFAULT_VELOCITIES,
+    current: DamperSpec | None = None,
     header: Mapping | None = None,
 ) -> AxleRevalving:
     """Target forces of one axle from its window.
@@ -85,24 +86,28 @@ def axle_revalving(
     ----------
     axle : str
         ``front`` or ``rear``.
-    current : DamperSpec
-        The damper in the vehicle file; the window's parameters replace its fields.
+    window_damper : DamperSpec
+        The searched damper law with its unsearched parameters; the window's
+        parameters replace its fields at each corner.
     intervals : mapping
-        Window intervals of the searched parameters (fields of ``current``'s model).
+        Window intervals of the searched parameters (fields of ``window_damper``'s model).
     velocities : sequence of float
         Dyno velocities [m/s], each > 0.
+    current : DamperSpec, optional
+        The damper in the vehicle file (any law); default ``window_damper``.
     header : mapping, optional
         Extra header facts (motion ratio, C_crit, damping ratios, job name, spec hash).
     """
+    current = window_damper if current is None else current
     v = np.asarray(velocities, dtype=float)
     if v.ndim != 1 or v.size == 0 or not np.all(v > 0):
         raise InputError(f"revalving.velocities = {list(velocities)}: must be a non-empty list of velocities > 0 m/s")
-    unknown = [k for k in intervals if k not in type(current).model_fields]
+    unknown = [k for k in intervals if k not in type(window_damper).model_fields]
     if unknown:
-        raise InputError(f"revalving: damper model {current.model!r} has no parameter(s) {', '.join(unknown)}")
+        raise InputError(f"revalving: damper model {window_damper.model!r} has no parameter(s) {', '.join(unknown)}")
     comp, reb = [], []
     for corner in box_corners(intervals):
-        spec = type(current).model_validate({**current.model_dump(), **corner})
+        spec = type(window_damper).model_validate({**window_damper.model_dump(), **corner})
         comp.append(damper_force(spec, v))
         reb.append(-damper_force(spec, -v))
     comp, reb = np.array(comp), np.array(reb)
@@ -111,8 +116,9 @@ def axle_revalving(
         compression_min=comp.min(0), compression_max=comp.max(0),
         rebound_min=reb.min(0), rebound_max=reb.max(0),
         current_compression=damper_force(current, v), current_rebound=-damper_force(current, -v),
-        header={"damper_model": current.model, "force_unit": "N at the damper shaft",
-                "velocity_unit": "m/s at the damper shaft", **dict(header or {})},
+        header={"damper_model": window_damper.model, "current_damper_model": current.model,
+                "force_unit": "N at the damper shaft", "velocity_unit": "m/s at the damper shaft",
+                **dict(header or {})},
     )
 
 
@@ -128,7 +134,10 @@ class RevalvingSpec:
 
     def to_csv(self) -> str:
         buf = io.StringIO()
-        self.to_frame().to_csv(buf, index=False, float_format="%.1f")
+        df = self.to_frame()
+        forces = [c for c in df.columns if c.endswith("_N")]
+        df[forces] = df[forces].round(1)
+        df.to_csv(buf, index=False)
         return buf.getvalue()
 
     def to_dict(self) -> dict:
@@ -159,3 +168,18 @@ class RevalvingSpec:
         if plot_name:
             lines += ["", f"![force-velocity curves]({plot_name})"]
         return "\n".join(lines) + "\n"
+
+
+def revalving_from_dict(doc: dict) -> RevalvingSpec:
+    """Rebuild a :class:`RevalvingSpec` from its :meth:`RevalvingSpec.to_dict` form (as stored in a result)."""
+    try:
+        axles = []
+        for axle, a in doc["axles"].items():
+            rows = a["rows"]
+            col = lambda k: np.array([r[k] for r in rows], float)  # noqa: E731
+            axles.append(AxleRevalving(axle, col("velocity_m_s"), col("compression_min_N"), col("compression_max_N"),
+                                       col("rebound_min_N"), col("rebound_max_N"), col("current_compression_N"),
+                                       col("current_rebound_N"), dict(a.get("header", {}))))
+        return RevalvingSpec(dict(doc.get("header", {})), tuple(axles))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"revalving: malformed revalving document ({exc})") from None

@@ -3,5 +3,6 @@
 from api.commands import road
 from api.commands import damper
 from api.commands import analyse, simulate
+from api.commands import optimise, export
 
-COMMAND_MODULES: list = [road, damper, analyse, simulate]
+COMMAND_MODULES: list = [road, damper, analyse, simulate, optimise, export]

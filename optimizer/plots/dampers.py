@@ -19,10 +19,40 @@ import numpy as np  # noqa: E402
 from models.dampers import DamperSpec, damper_force  # noqa: E402
 from models.dyno import DamperFit, DynoData  # noqa: E402
 
-__all__ = ["plot_force_velocity", "plot_fit", "ZETA_LINES"]
+__all__ = ["plot_force_velocity", "draw_force_velocity", "plot_fit", "ZETA_LINES"]
 
 #: Damping ratios drawn as reference lines [-].
 ZETA_LINES = (0.3, 0.7, 1.0)
+
+
+def draw_force_velocity(ax, curves: Mapping[str, DamperSpec], critical_damping: float | None = None,
+                        v_max: float = 0.3, zetas: Sequence[float] = ZETA_LINES, band=None,
+                        title: str = "Damper force-velocity"):
+    """Draw force–velocity curves on a matplotlib axis (compression positive).
+
+    Parameters
+    ----------
+    band : (velocity, force_low, force_high), optional
+        A shaded window band [m/s], [N] (signed forces, both directions).
+    """
+    v = np.linspace(-v_max, v_max, 601)
+    if band is not None:
+        bv, lo, hi = (np.asarray(b, float) for b in band)
+        ax.fill_between(bv * 1e3, lo, hi, color="C2", alpha=0.25, lw=0, label="adjustment window")
+    for label, spec in curves.items():
+        ax.plot(v * 1e3, damper_force(spec, v), lw=2, label=label)
+    if critical_damping is not None:
+        for z in zetas:
+            ax.plot(v * 1e3, z * critical_damping * v, ls="--", lw=0.9, color="0.5")
+            ax.annotate(f"ζ = {z:g}", (v_max * 1e3, z * critical_damping * v_max), fontsize=8, color="0.35",
+                        ha="right", va="bottom")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("damper velocity [mm/s] (compression +)")
+    ax.set_ylabel("damper force [N] (compression +)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
 
 
 def plot_force_velocity(curves: Mapping[str, DamperSpec], path: str | Path | None = None,
@@ -46,22 +76,8 @@ def plot_force_velocity(curves: Mapping[str, DamperSpec], path: str | Path | Non
     -------
     matplotlib.figure.Figure
     """
-    v = np.linspace(-v_max, v_max, 601)
     fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=120)
-    for label, spec in curves.items():
-        ax.plot(v * 1e3, damper_force(spec, v), lw=2, label=label)
-    if critical_damping is not None:
-        for z in zetas:
-            ax.plot(v * 1e3, z * critical_damping * v, ls="--", lw=0.9, color="0.5")
-            ax.annotate(f"ζ = {z:g}", (v_max * 1e3, z * critical_damping * v_max), fontsize=8, color="0.35",
-                        ha="right", va="bottom")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlabel("damper velocity [mm/s] (compression +)")
-    ax.set_ylabel("damper force [N] (compression +)")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left")
+    draw_force_velocity(ax, curves, critical_damping, v_max, zetas, title=title)
     fig.tight_layout()
     if path is not None:
         fig.savefig(Path(path))

@@ -1,0 +1,60 @@
+"""``damperopt optimise JOB.yaml [--out DIR] [--workers N] [--backend loky|dask] [--scheduler ADDRESS]``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from api.progress import ProgressBar
+from optimizer.jobs import load_job
+from optimizer.run import run_job
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("optimise", help="run an optimisation job: windows, revalving spec, plots",
+                       description="Search the job's damper parameters, write DIR/result.json, "
+                                   "DIR/revalving.{csv,json,md} and plots, and print the windows.")
+    p.add_argument("job_file", metavar="JOB.yaml")
+    p.add_argument("--out", metavar="DIR", help="output folder (default results/<job name>)")
+    p.add_argument("--workers", type=int, default=1, help="joblib workers (default 1)")
+    p.add_argument("--backend", choices=("loky", "dask"), default="loky")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler, with --backend dask")
+    p.add_argument("--cache", metavar="DIR", help="joblib cache of evaluations (default results/.cache)")
+    p.add_argument("--no-cache", action="store_true", help="do not cache evaluations")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def format_windows(result: dict) -> str:
+    """The windows as a table a person reads."""
+    rows = [("axle", "quantity", "low", "high", "unit")]
+    units = {"c": "N s/m", "c_high": "N s/m", "e_d": "-", "knee": "m/s", "progressivity": "-"}
+    for axle, w in result["windows"].items():
+        if not w:
+            continue
+        for k, v in w.items():
+            if isinstance(v, list) and len(v) == 2:
+                unit = units.get(k, "N s/m" if "speed" in k else "")
+                rows.append((axle, k, f"{v[0]:.4g}", f"{v[1]:.4g}", unit))
+        for k, v in w.get("damping_ratio", {}).items():
+            rows.append((axle, f"zeta {k}", f"{v[0]:.3g}", f"{v[1]:.3g}", "-"))
+    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    return "\n".join("  ".join(c.ljust(widths[i]) for i, c in enumerate(r)) for r in rows)
+
+
+def run(args: argparse.Namespace) -> int:
+    job = load_job(args.job_file)
+    if args.workers < 1:
+        from roads.errors import InputError
+
+        raise InputError(f"--workers = {args.workers}: must be >= 1")
+    out = Path(args.out) if args.out else Path("results") / job.name
+    cache = None if args.no_cache else Path(args.cache or "results/.cache")
+    result = run_job(job, out, progress=ProgressBar(False if args.quiet else None), n_jobs=args.workers,
+                     backend=args.backend, scheduler=args.scheduler, cache_dir=cache)
+    print(f"job {result['name']} ({result['method']}, {result['evaluations']} evaluations, {result['elapsed_s']:.1f} s)")
+    print(f"objective: baseline {result['baseline']['objective']:.4f} -> recommended {result['objective']:.4f} "
+          f"({100 * result['objective_change']:+.1f} %)")
+    print(format_windows(result))
+    print(f"written: {out}/result.json, revalving.csv/json/md, {', '.join(result['artifacts'])}")
+    return 0

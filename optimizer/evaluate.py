@@ -1,0 +1,258 @@
+"""From parameter vectors to objectives and constraint violations, through the models.
+
+A job is split into search *problems*: one per searched axle when uncoupled (the
+other axle keeps its file damper), one for all searched axles when coupled. A
+problem's parameter vector is ``[axle.param, ...]``; :func:`vehicles_for` turns rows
+of it into vehicles whose searched dampers carry those values, and
+:func:`make_simulate` returns the batch function the search methods call: every
+scenario of the job simulated for the whole batch (split over joblib workers), the
+objective of each objective scenario (the mean of the job's metric over the
+problem's wheels) and the normalised constraint violation.
+
+No physics here: every simulation is :func:`models.scenarios.run_scenario` (ride
+models) or the full-car scenario runner, the same functions the CLI calls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from models.dampers import DualRateDamper, FourWayDamper, LinearDamper, parse_damper, to_dual_rate, to_four_way
+from models.vehicle import Vehicle
+from optimizer.jobs import Job, JobScenario
+from optimizer.search import Evaluation
+from roads.errors import InputError
+
+__all__ = ["Problem", "problems_for", "searched_damper", "vehicles_for", "scenario_batch", "make_simulate",
+           "evaluate_vehicles"]
+
+_MODEL_CLASS = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One search problem.
+
+    Attributes
+    ----------
+    axles : tuple of str
+        Axles whose dampers this problem searches.
+    params : tuple of str
+        Damper parameters searched on each of those axles.
+    names : tuple of str
+        ``axle.param`` for every coordinate of the vector.
+    lower, upper : ndarray
+        Bounds of each coordinate.
+    """
+
+    axles: tuple
+    params: tuple
+    names: tuple
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def split(self, x) -> dict[str, dict[str, float]]:
+        """A vector as {axle: {param: value}}."""
+        out: dict[str, dict[str, float]] = {a: {} for a in self.axles}
+        for name, v in zip(self.names, np.asarray(x, float)):
+            a, p = name.split(".", 1)
+            out[a][p] = float(v)
+        return out
+
+
+def problems_for(job: Job) -> list[Problem]:
+    """The search problems of a job (one per axle when uncoupled)."""
+    params = tuple(job.search.parameters)
+    groups = [tuple(job.search.axles)] if job.search.coupled else [(a,) for a in job.search.axles]
+    out = []
+    for axles in groups:
+        names = tuple(f"{a}.{p}" for a in axles for p in params)
+        lo = np.array([job.search.parameters[p][0] for a in axles for p in params], float)
+        hi = np.array([job.search.parameters[p][1] for a in axles for p in params], float)
+        out.append(Problem(axles, params, names, lo, hi))
+    return out
+
+
+def searched_damper(current, damper_model: str, values: dict, where: str = "damper"):
+    """The searched damper: the current law in ``damper_model`` form with ``values`` set.
+
+    Raises
+    ------
+    InputError
+        If the current damper has no ``damper_model`` form (e.g. a table searched as
+        dual_rate) and not every parameter of that model is searched.
+    """
+    current = parse_damper(current)
+    cls = _MODEL_CLASS[damper_model]
+    try:
+        if damper_model == "dual_rate":
+            base = to_dual_rate(current).model_dump()
+        elif damper_model == "four_way":
+            base = to_four_way(current).model_dump()
+        else:
+            if isinstance(current, LinearDamper):
+                base = current.model_dump()
+            else:
+                base = {k: v for k, v in current.model_dump().items() if k in ("friction", "gas_force")}
+                base["model"] = "linear"
+    except InputError:
+        base = {k: v for k, v in current.model_dump().items() if k in ("friction", "gas_force", "friction_velocity")}
+        base["model"] = damper_model
+    base.update(values)
+    base["model"] = damper_model
+    missing = [f for f, info in cls.model_fields.items() if info.is_required() and f not in base]
+    if missing:
+        raise InputError(f"{where}.model = {current.model!r}: has no {damper_model} form; search every "
+                         f"{damper_model} parameter ({', '.join(missing)} missing) or give a {damper_model} damper",
+                         field=f"{where}.model")
+    return parse_damper(base, where)
+
+
+def vehicles_for(base: Vehicle, problem: Problem, X, damper_model: str) -> list[Vehicle]:
+    """One vehicle per row of ``X``, the problem's axles carrying the searched dampers."""
+    out = []
+    for x in np.atleast_2d(X):
+        upd = {}
+        for axle, values in problem.split(x).items():
+            ax = getattr(base, axle)
+            upd[axle] = ax.model_copy(update={"damper": searched_damper(ax.damper, damper_model, values,
+                                                                      f"vehicle.{axle}.damper")})
+        out.append(base.model_copy(update=upd))
+    return out
+
+
+def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job, axles: Sequence[str]) -> dict:
+    """Simulate one scenario for a batch of vehicles.
+
+    Returns
+    -------
+    dict
+        ``wheels`` (names) and metric arrays of shape (batch, n_wheels) for the wheels of
+        ``axles`` (quarter car: one wheel per axle, named by the axle; full car: FL, FR
+        for front, RL, RR for rear), plus ``handling`` for handling scenarios.
+    """
+    from models.scenarios import run_scenario
+
+    vehicles = list(vehicles)
+    data = scenario.scenario_data()
+    if job.model == "quarter":
+        per_axle = [run_scenario(vehicles, data, model="quarter", corner=a)["result"].metrics for a in axles]
+        keys = [k for k in per_axle[0] if isinstance(per_axle[0][k], np.ndarray) and per_axle[0][k].ndim >= 2]
+        out = {k: np.concatenate([m[k] for m in per_axle], axis=1) for k in keys}
+        out["wheels"] = tuple(axles)
+        return out
+    if job.model == "half":
+        m = run_scenario(vehicles, data, model="half")["result"].metrics
+        cols = [("front", "rear").index(a) for a in axles]
+        out = {k: v[:, cols] for k, v in m.items() if isinstance(v, np.ndarray) and v.ndim >= 2}
+        out["wheels"] = tuple(axles)
+        return out
+    from models.handling import run_full_car_batch  # the full-car scenario runner
+
+    return run_full_car_batch(vehicles, data, axles)
+
+
+def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[Vehicle]) -> list[tuple[float, str]]:
+    """(normalised excess, what) per vehicle for the job's constraints on one scenario's results."""
+    n = len(vehicles)
+    excess = np.zeros(n)
+    what = [None] * n
+    cons = job.constraints
+
+    def add(ex, label):
+        nonlocal excess
+        ex = np.maximum(np.asarray(ex, float), 0.0)
+        for i in np.flatnonzero(ex > excess):
+            what[i] = label
+        excess = excess + ex
+
+    if cons.travel_peak is not None and "travel_peak" in res:
+        for j, w in enumerate(res["wheels"]):
+            axle = w if w in ("front", "rear") else ("front" if w.startswith("F") else "rear")
+            if cons.travel_peak == "stroke":
+                limit = np.array([getattr(v, axle).damper_stroke for v in vehicles], float)
+            else:
+                limit = np.full(n, float(cons.travel_peak))
+            add(res["travel_peak"][:, j] / limit - 1.0, f"{scenario.name}: travel_peak")
+    if cons.lift_off_fraction is not None and "lift_off_fraction" in res:
+        lim = cons.lift_off_fraction
+        add((res["lift_off_fraction"].max(axis=1) - lim) / max(lim, 1e-3), f"{scenario.name}: lift_off_fraction")
+    if scenario.kind == "step_steer" and cons.step_steer is not None and "step_steer" in res:
+        lim = cons.step_steer
+        ss = res["step_steer"]
+        for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
+            for metric in ("overshoot", "response_time", "settling_time"):
+                limit = getattr(lim, f"{key}_{metric}")
+                add(np.asarray(ss[resp][metric], float) / limit - 1.0, f"{scenario.name}: {resp} {metric}")
+    return list(zip(excess, what))
+
+
+def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str]) -> tuple[Evaluation, list]:
+    """Objectives and violations of a batch of vehicles, and each scenario's raw batch results."""
+    obj_cols = []
+    n = len(vehicles)
+    violation = np.zeros(n)
+    worst = np.zeros(n)
+    by: list = [None] * n
+    raw = []
+    metric = job.objective.metric
+    for sc in job.scenarios:
+        res = scenario_batch(vehicles, sc, job, axles)
+        raw.append(res)
+        if sc.role == "objective":
+            obj_cols.append(res[metric].mean(axis=1))
+        for i, (ex, what) in enumerate(_violations(job, sc, res, vehicles)):
+            violation[i] += ex
+            if ex > worst[i]:
+                worst[i], by[i] = ex, what
+    return Evaluation(np.stack(obj_cols, axis=1), violation, by), raw
+
+
+def _chunk_eval(job_json: str, base_json: str, problem: Problem, X: np.ndarray, damper_model: str) -> Evaluation:
+    from models.vehicle import parse_vehicle
+    from optimizer.jobs import Job
+
+    job = Job.model_validate_json(job_json)
+    base = parse_vehicle(__import__("json").loads(base_json))
+    ev, _ = evaluate_vehicles(job, vehicles_for(base, problem, X, damper_model), problem.axles)
+    return ev
+
+
+def make_simulate(job: Job, base: Vehicle, problem: Problem, n_jobs: int = 1, backend: str = "loky",
+                  memory=None) -> Callable[[np.ndarray], Evaluation]:
+    """The batch function of a problem: X (batch, d) -> :class:`Evaluation`.
+
+    Parameters
+    ----------
+    n_jobs : int
+        joblib workers; the batch is split into that many chunks.
+    backend : str
+        joblib backend (``loky``; ``dask`` inside a ``joblib.parallel_config`` with a
+        dask client).
+    memory : joblib.Memory, optional
+        Caches chunk evaluations keyed by the job's canonical JSON, the base vehicle,
+        the problem and the parameter rows (and the package version through the
+        cache folder), so a rerun recomputes nothing.
+    """
+    import joblib
+
+    job_json = job.model_dump_json()
+    base_json = base.model_dump_json(exclude_none=True)
+    fn = memory.cache(_chunk_eval) if memory is not None else _chunk_eval
+
+    def simulate(X: np.ndarray) -> Evaluation:
+        X = np.atleast_2d(X)
+        parts = max(1, min(n_jobs, X.shape[0]))
+        chunks = np.array_split(X, parts)
+        if parts == 1:
+            evs = [fn(job_json, base_json, problem, chunks[0], job.search.damper_model)]
+        else:
+            evs = joblib.Parallel(n_jobs=parts, backend=backend)(
+                joblib.delayed(fn)(job_json, base_json, problem, c, job.search.damper_model) for c in chunks)
+        return Evaluation(np.concatenate([e.objectives for e in evs]), np.concatenate([e.violation for e in evs]),
+                          [b for e in evs for b in e.violated_by])
+
+    return simulate

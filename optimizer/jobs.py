@@ -1,0 +1,293 @@
+"""Optimisation jobs: the document of spec/jobs.md, validated, hashed and counted.
+
+A job is one YAML or JSON document; the same document is a CLI job file and the
+body of ``POST /v1/jobs``. :func:`parse_job` validates it (errors name the field by
+its dotted path), :func:`spec_hash` gives the SHA-256 of its canonical JSON (the
+cache key of its result), :func:`count_evaluations` the number of parameter sets
+the job will simulate, and :func:`optimizer.run.run_job` runs it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from models.dampers import DAMPER_MODELS
+from models.vehicle import Vehicle, load_vehicle, parse_vehicle
+from optimizer.revalving import DEFAULT_VELOCITIES
+from roads.errors import InputError
+from roads.spec import Spec, load_document, parse
+
+__all__ = ["Job", "JobScenario", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
+           "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS"]
+
+NAME_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,63}$"
+
+# Parameters each searched damper model has, and their physical ranges.
+SEARCH_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "linear": ("c",),
+    "dual_rate": ("c", "e_d", "knee", "c_high", "progressivity"),
+    "four_way": ("low_speed_compression", "low_speed_rebound", "high_speed_compression", "high_speed_rebound",
+                 "knee_compression", "knee_rebound", "progressivity"),
+}
+PARAMETER_LIMITS: dict[str, tuple[float, float, str]] = {
+    "c": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "e_d": (-0.999, 0.999, "strictly between -1 and 1"),
+    "knee": (0.0, 5.0, "0 to 5 m/s"),
+    "c_high": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "progressivity": (0.1, 4.0, "0.1 to 4"),
+    "low_speed_compression": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "low_speed_rebound": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "high_speed_compression": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "high_speed_rebound": (0.0, 1e6, "0 to 1e6 N s/m"),
+    "knee_compression": (0.0, 5.0, "0 to 5 m/s"),
+    "knee_rebound": (0.0, 5.0, "0 to 5 m/s"),
+}
+
+# Ride metrics an objective may name: mean over the objective's wheels.
+METRICS = ("fz_dlc", "fz_rms", "body_acc_rms", "travel_rms", "damper_velocity_rms", "lift_off_fraction")
+
+
+class JobScenario(Spec):
+    """One scenario of a job: its name, role and weight around a scenario spec of :mod:`models.scenarios`."""
+
+    model_config = {"extra": "allow", "frozen": True}
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+    kind: str
+    role: Literal["objective", "constraint"] = "objective"
+    weight: float = Field(1.0, gt=0)
+
+    def scenario_data(self) -> dict:
+        """The scenario spec without the job's keys (name, role, weight)."""
+        return {k: v for k, v in self.model_dump().items() if k not in ("name", "role", "weight")}
+
+
+class SearchSpec(Spec):
+    axles: tuple[Literal["front", "rear"], ...] = ("front", "rear")
+    coupled: bool = False
+    damper_model: Literal["linear", "dual_rate", "four_way"] = "dual_rate"
+    parameters: dict[str, tuple[float, float]]
+    method: str = "grid"
+    grid: dict[str, int] = {}
+    max_evaluations: int = Field(20000, ge=1)
+    options: dict[str, Any] = {}
+
+    @field_validator("axles")
+    @classmethod
+    def _axles(cls, v):
+        if not v or len(set(v)) != len(v):
+            raise ValueError(f"axles = {list(v)}: give front and/or rear, each once")
+        return v
+
+    @model_validator(mode="after")
+    def _params(self):
+        from optimizer.search import METHODS
+
+        if self.method not in METHODS:
+            raise ValueError(f"method = {self.method!r}: unknown method; allowed: {', '.join(METHODS)}")
+        known = SEARCH_PARAMETERS[self.damper_model]
+        if not self.parameters:
+            raise ValueError("parameters = {}: name at least one parameter to search with its [low, high] bounds")
+        for p, (lo, hi) in self.parameters.items():
+            if p not in known:
+                raise ValueError(f"parameters.{p}: the {self.damper_model} damper has no parameter {p!r}; "
+                                 f"allowed: {', '.join(known)}")
+            plo, phi, words = PARAMETER_LIMITS[p]
+            if not (plo <= lo <= hi <= phi):
+                raise ValueError(f"parameters.{p} = [{lo}, {hi}]: bounds must satisfy low <= high, within {words}")
+        for p, n in self.grid.items():
+            if p not in self.parameters:
+                raise ValueError(f"grid.{p}: not a searched parameter; searched: {', '.join(self.parameters)}")
+            if n < 1:
+                raise ValueError(f"grid.{p} = {n}: must be >= 1")
+        if self.method == "grid":
+            missing = [p for p, (lo, hi) in self.parameters.items() if hi > lo and p not in self.grid]
+            if missing:
+                raise ValueError(f"grid: give a number of points for {', '.join(missing)}")
+        return self
+
+
+class ObjectiveSpec(Spec):
+    metric: str = "fz_dlc"
+    wheels: Literal["searched_axles", "all"] = "searched_axles"
+
+    @field_validator("metric")
+    @classmethod
+    def _metric(cls, v):
+        if v not in METRICS:
+            raise ValueError(f"metric = {v!r}: unknown metric; allowed: {', '.join(METRICS)}")
+        return v
+
+
+class StepSteerLimits(Spec):
+    yaw_overshoot: float = Field(0.15, gt=0)
+    yaw_response_time: float = Field(0.2, gt=0)
+    yaw_settling_time: float = Field(0.7, gt=0)
+    ay_overshoot: float = Field(0.20, gt=0)
+    ay_response_time: float = Field(0.4, gt=0)
+    ay_settling_time: float = Field(0.7, gt=0)
+
+
+class ConstraintsSpec(Spec):
+    step_steer: StepSteerLimits | None = None
+    travel_peak: Literal["stroke"] | float | None = None
+    lift_off_fraction: float | None = Field(None, ge=0, le=1)
+
+
+class WindowSpec(Spec):
+    tolerance: float = Field(0.02, gt=0, lt=1)
+    points: int = Field(21, ge=5, le=201)
+
+
+class RevalvingOptions(Spec):
+    velocities: tuple[float, ...] = DEFAULT_VELOCITIES
+
+    @field_validator("velocities")
+    @classmethod
+    def _v(cls, v):
+        if not v or any(x <= 0 for x in v) or list(v) != sorted(set(v)):
+            raise ValueError(f"velocities = {list(v)}: must be increasing velocities > 0 m/s")
+        return v
+
+
+class Job(Spec):
+    """An optimisation job (spec/jobs.md)."""
+
+    name: str = Field(pattern=NAME_PATTERN)
+    vehicle: dict | None = None
+    vehicle_file: str | None = None
+    model: Literal["quarter", "half", "full"] = "quarter"
+    scenarios: tuple[JobScenario, ...]
+    search: SearchSpec
+    objective: ObjectiveSpec = ObjectiveSpec()
+    constraints: ConstraintsSpec = ConstraintsSpec()
+    window: WindowSpec = WindowSpec()
+    revalving: RevalvingOptions = RevalvingOptions()
+
+    @model_validator(mode="after")
+    def _shape(self):
+        if (self.vehicle is None) == (self.vehicle_file is None):
+            raise ValueError("vehicle: give exactly one of vehicle (inline) and vehicle_file (a path, CLI only)")
+        names = [s.name for s in self.scenarios]
+        if len(set(names)) != len(names):
+            raise ValueError(f"scenarios: names must be unique, got {names}")
+        if not any(s.role == "objective" for s in self.scenarios):
+            raise ValueError("scenarios: at least one scenario needs role objective")
+        return self
+
+    def vehicle_spec(self) -> Vehicle:
+        """The validated inline vehicle (``vehicle_file`` is resolved by :func:`load_job`)."""
+        if self.vehicle is None:
+            raise InputError("vehicle_file: resolve it with load_job (files are read by the CLI only)")
+        return parse_vehicle(self.vehicle, "vehicle")
+
+
+def _check_semantics(job: Job) -> None:
+    """Checks that need the vehicle and the scenario specs."""
+    from models.scenarios import parse_scenario
+
+    vehicle = job.vehicle_spec()
+    for i, s in enumerate(job.scenarios):
+        parse_scenario(s.scenario_data(), f"scenarios.{i}")
+        if s.kind in ("step_steer", "skidpad", "ramp_steer", "pulse_steer", "sine_sweep") and job.model != "full":
+            raise InputError(f"scenarios.{i}.kind = {s.kind!r}: a handling scenario needs model: full, "
+                             f"not {job.model!r}", field=f"scenarios.{i}.kind")
+    for axle in job.search.axles:
+        if getattr(vehicle, axle) is None:
+            raise InputError(f"search.axles: the vehicle has no {axle!r} axle", field="search.axles")
+    if job.constraints.travel_peak == "stroke":
+        for axle in job.search.axles:
+            if getattr(vehicle, axle).damper_stroke is None:
+                raise InputError(f"constraints.travel_peak = 'stroke': vehicle.{axle}.damper_stroke is not given",
+                                 field=f"vehicle.{axle}.damper_stroke")
+    if job.constraints.step_steer is not None and not any(s.kind == "step_steer" for s in job.scenarios):
+        raise InputError("constraints.step_steer: the job has no step_steer scenario to apply the limits to",
+                         field="constraints.step_steer")
+    n = count_evaluations(job)
+    if n > job.search.max_evaluations:
+        raise InputError(f"search: the job needs {n} evaluations, more than search.max_evaluations = "
+                         f"{job.search.max_evaluations}; reduce the grid or raise the limit",
+                         field="search.max_evaluations")
+
+
+def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
+    """Validate a job document.
+
+    Parameters
+    ----------
+    data : mapping
+        The job (spec/jobs.md).
+    base_dir : path, optional
+        Folder a ``vehicle_file`` is resolved against; without it a job must carry
+        its vehicle inline (as over HTTP).
+
+    Raises
+    ------
+    InputError
+        Naming the field by its dotted path, the value and the allowed range.
+    """
+    if isinstance(data, dict) and data.get("vehicle_file") is not None:
+        if base_dir is None:
+            raise InputError("vehicle_file: a path is not accepted here; send the vehicle inline as 'vehicle'",
+                             field="vehicle_file")
+        path = Path(base_dir) / data["vehicle_file"]
+        vehicle = load_vehicle(path)
+        data = {k: v for k, v in data.items() if k != "vehicle_file"}
+        data["vehicle"] = vehicle.model_dump(exclude_none=True)
+    job = parse(Job, data)
+    job.vehicle_spec()
+    _check_semantics(job)
+    return job
+
+
+def load_job(path: str | Path) -> Job:
+    """Read and validate a job file (YAML/JSON); ``vehicle_file`` is relative to the job file."""
+    p = Path(path)
+    data = load_document(p)
+    try:
+        return parse_job(data, base_dir=p.resolve().parent)
+    except InputError as exc:
+        raise InputError(f"{p}: {exc}", field=exc.field) from None
+
+
+def canonical_json(job: Job) -> str:
+    """Canonical JSON of a job: defaults filled in, keys sorted, no whitespace."""
+    return json.dumps(job.model_dump(mode="json", by_alias=True), sort_keys=True, separators=(",", ":"),
+                      allow_nan=False)
+
+
+def spec_hash(job: Job) -> str:
+    """SHA-256 (hex) of the job's canonical JSON: equal jobs, equal hashes."""
+    return hashlib.sha256(canonical_json(job).encode()).hexdigest()
+
+
+def _span(job: Job) -> dict[str, tuple[float, float]]:
+    return {p: b for p, b in job.search.parameters.items()}
+
+
+def count_evaluations(job: Job) -> int:
+    """Parameter sets the job simulates (each on all of its scenarios).
+
+    Grid: the grid points per searched-axle problem (one problem per axle when
+    uncoupled, one for all axles when coupled), plus the interval lines through each
+    scenario's optimum and the feasibility lines of the window, plus the baseline.
+    Other methods: their evaluation budget, bounded by ``max_evaluations``.
+    """
+    s = job.search
+    n_axes = len([p for p, (lo, hi) in s.parameters.items() if hi > lo])
+    problems = 1 if s.coupled else len(s.axles)
+    per_problem_axes = n_axes * (len(s.axles) if s.coupled else 1)
+    n_obj = sum(1 for sc in job.scenarios if sc.role == "objective")
+    lines = (n_obj + 1) * per_problem_axes * job.window.points
+    if s.method == "grid":
+        pts = 1
+        for p, (lo, hi) in s.parameters.items():
+            pts *= s.grid.get(p, 1) if hi > lo else 1
+        pts = pts ** (len(s.axles) if s.coupled else 1)
+        return problems * (pts + lines) + 1
+    budget = int(s.options.get("budget", 0)) or {"scipy": 600, "surrogate": 200, "casadi": 60}[s.method]
+    return problems * ((n_obj + 1) * budget + lines) + 1
