@@ -23,6 +23,15 @@ front:
     radius: 0.23                  # [m] assumed
     vertical_rate: 124496         # [N/m] table 3.1
     vertical_damping: 0           # [N s/m] assumed
+    lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
+      model: magic_formula_simple # assumed
+      nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
+      peak_friction: 1.6          # [-] assumed (FS slick, spec/vehicle.md example)
+      friction_load_sensitivity: -0.1   # [-] assumed
+      cornering_stiffness: 25.0   # [1/rad] assumed (cornering stiffness / Fz0)
+      cornering_stiffness_load_sensitivity: -0.3  # [-] assumed
+      shape_factor: 1.4           # [-] assumed (Magic Formula C)
+      relaxation_length: 0.25     # [m] assumed
   damper:
     model: dual_rate
     c: 3000                       # [N s/m] straight-line e_d sweep was run at c = 3000; window 3000-4000 (ch. 4)
@@ -42,6 +51,15 @@ rear:
     radius: 0.23                  # [m] assumed
     vertical_rate: 124496         # [N/m] table 3.1
     vertical_damping: 0           # [N s/m] assumed
+    lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
+      model: magic_formula_simple # assumed
+      nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
+      peak_friction: 1.6          # [-] assumed (FS slick, spec/vehicle.md example)
+      friction_load_sensitivity: -0.1   # [-] assumed
+      cornering_stiffness: 25.0   # [1/rad] assumed (cornering stiffness / Fz0)
+      cornering_stiffness_load_sensitivity: -0.3  # [-] assumed
+      shape_factor: 1.4           # [-] assumed (Magic Formula C)
+      relaxation_length: 0.25     # [m] assumed
   damper:
     model: dual_rate
     c: 3000                       # [N s/m] as front

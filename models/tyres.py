@@ -1,0 +1,224 @@
+"""Lateral tyre force: load-sensitive linear and simplified Magic Formula models.
+
+Two models, selected by the ``tyre.lateral.model`` key of a vehicle file
+(spec/vehicle.md):
+
+``linear``
+    ``Fy = C_alpha(Fz) alpha``.
+``magic_formula_simple``
+    ``Fy = D sin(C atan(B alpha))`` (Pacejka's Magic Formula with E = 0, no
+    shifts), ``D = mu(Fz) Fz``, ``B C D = C_alpha(Fz)``.
+
+Both are load sensitive through
+
+.. math::
+    dfz = (F_z - F_{z0}) / F_{z0},\\qquad
+    \\mu(F_z) = \\mu_0 (1 + \\epsilon_\\mu\\, dfz),\\qquad
+    C_\\alpha(F_z) = c_\\alpha F_z (1 + \\epsilon_c\\, dfz)
+
+with ``c_alpha`` = ``cornering_stiffness`` (cornering stiffness per unit load at
+Fz0 [1/rad]), ``epsilon_c`` = ``cornering_stiffness_load_sensitivity``,
+``mu_0`` = ``peak_friction``, ``epsilon_mu`` = ``friction_load_sensitivity``.
+Both coefficients are clipped at zero for very large loads, and Fy = 0 when
+Fz <= 0 (a wheel off the ground carries no side force).
+
+Sign: slip angle ``alpha`` [rad] positive gives a positive (leftward, +y) force:
+``alpha = delta - (v + x r) / u`` for a wheel at ``x`` ahead of the reference point
+steered by ``delta`` (vehicle axes x forward, y left). Relaxation (a lag of the
+slip angle over the relaxation length) is applied by the vehicle model, not here.
+
+References
+----------
+.. [1] H. B. Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., Butterworth-Heinemann,
+   2012, sections 4.3 (Magic Formula) and 7.2 (relaxation length).
+.. [2] W. F. Milliken, D. L. Milliken, *Race Car Vehicle Dynamics*, SAE, 1995,
+   ch. 2 (load sensitivity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["TyreLateral", "cornering_stiffness", "peak_friction", "linear", "magic_formula_simple",
+           "lateral_force", "peak_slip_angle", "TYRE_MODELS"]
+
+#: Lateral tyre models by their ``model`` key.
+TYRE_MODELS = ("linear", "magic_formula_simple")
+
+
+def _dfz(fz, nominal_load):
+    return (np.asarray(fz, float) - nominal_load) / nominal_load
+
+
+def cornering_stiffness(fz, nominal_load, cornering_stiffness, load_sensitivity=0.0):
+    """Cornering stiffness at load ``fz`` [N/rad].
+
+    Parameters
+    ----------
+    fz : array_like
+        Vertical load [N].
+    nominal_load : array_like
+        Fz0 [N].
+    cornering_stiffness : array_like
+        Cornering stiffness / load at Fz0 [1/rad].
+    load_sensitivity : array_like
+        Relative change of the coefficient per unit (Fz - Fz0)/Fz0 [-].
+
+    Returns
+    -------
+    ndarray
+        ``c_alpha Fz (1 + eps_c dfz)``, zero for Fz <= 0 [N/rad].
+
+    Notes
+    -----
+    With ``eps_c < 0`` the stiffness peaks at ``Fz / Fz0 = (1 - 1/eps_c) / 2``.
+    """
+    fz = np.maximum(np.asarray(fz, float), 0.0)
+    coef = np.maximum(cornering_stiffness * (1.0 + load_sensitivity * _dfz(fz, nominal_load)), 0.0)
+    return coef * fz
+
+
+def peak_friction(fz, nominal_load, peak_friction, load_sensitivity=0.0):
+    """Friction coefficient at load ``fz`` [-]: ``mu0 (1 + eps_mu dfz)``, >= 0."""
+    return np.maximum(peak_friction * (1.0 + load_sensitivity * _dfz(fz, nominal_load)), 0.0)
+
+
+def linear(alpha, fz, nominal_load, cornering_stiffness_, load_sensitivity=0.0):
+    """Linear, load-sensitive lateral force [N]: ``C_alpha(Fz) alpha``.
+
+    Parameters
+    ----------
+    alpha : array_like
+        Slip angle [rad].
+    fz : array_like
+        Vertical load [N].
+    nominal_load, cornering_stiffness_, load_sensitivity : array_like
+        See :func:`cornering_stiffness`.
+    """
+    return cornering_stiffness(fz, nominal_load, cornering_stiffness_, load_sensitivity) * np.asarray(alpha, float)
+
+
+def magic_formula_simple(alpha, fz, nominal_load, peak_friction_, friction_load_sensitivity,
+                         cornering_stiffness_, cornering_stiffness_load_sensitivity, shape_factor):
+    """Simplified Magic Formula lateral force [N].
+
+    Parameters
+    ----------
+    alpha : array_like
+        Slip angle [rad].
+    fz : array_like
+        Vertical load [N].
+    nominal_load : array_like
+        Fz0 [N].
+    peak_friction_, friction_load_sensitivity : array_like
+        mu at Fz0 [-] and its load sensitivity [-].
+    cornering_stiffness_, cornering_stiffness_load_sensitivity : array_like
+        Cornering stiffness / Fz0 [1/rad] and its load sensitivity [-].
+    shape_factor : array_like
+        Magic Formula C [-], 0 < C <= 2.
+
+    Returns
+    -------
+    ndarray
+        ``D sin(C atan(B alpha))`` [N].
+
+    Notes
+    -----
+    ``D = mu(Fz) Fz`` (peak force), ``B = C_alpha(Fz) / (C D)`` so that the slope at
+    zero slip is the cornering stiffness. The peak is at ``B alpha = tan(pi / 2C)``
+    (for C > 1); beyond it the force falls towards ``D sin(C pi / 2)``.
+    """
+    fz = np.maximum(np.asarray(fz, float), 0.0)
+    D = peak_friction(fz, nominal_load, peak_friction_, friction_load_sensitivity) * fz
+    Ca = cornering_stiffness(fz, nominal_load, cornering_stiffness_, cornering_stiffness_load_sensitivity)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        B = np.where(D > 0, Ca / (shape_factor * np.where(D > 0, D, 1.0)), 0.0)
+    return D * np.sin(shape_factor * np.arctan(B * np.asarray(alpha, float)))
+
+
+@dataclass(frozen=True)
+class TyreLateral:
+    """Lateral tyre parameters of a set of wheels (arrays broadcastable together).
+
+    Attributes
+    ----------
+    is_linear : ndarray of bool
+        True for ``linear``, False for ``magic_formula_simple``.
+    nominal_load : ndarray
+        Fz0 [N].
+    peak_friction : ndarray
+        mu at Fz0 [-] (unused by ``linear``).
+    friction_load_sensitivity : ndarray
+        [-]
+    cornering_stiffness : ndarray
+        Cornering stiffness / Fz0 [1/rad].
+    cornering_stiffness_load_sensitivity : ndarray
+        [-]
+    shape_factor : ndarray
+        Magic Formula C [-].
+    relaxation_length : ndarray
+        [m] (0 = none).
+    """
+
+    is_linear: np.ndarray
+    nominal_load: np.ndarray
+    peak_friction: np.ndarray
+    friction_load_sensitivity: np.ndarray
+    cornering_stiffness: np.ndarray
+    cornering_stiffness_load_sensitivity: np.ndarray
+    shape_factor: np.ndarray
+    relaxation_length: np.ndarray
+
+    @classmethod
+    def from_specs(cls, specs) -> "TyreLateral":
+        """From a sequence of :class:`models.vehicle.LateralTyre` (one per wheel)."""
+        def arr(name, default=0.0):
+            return np.array([default if getattr(s, name) is None else getattr(s, name) for s in specs], float)
+        return cls(np.array([s.model == "linear" for s in specs]), arr("nominal_load"), arr("peak_friction"),
+                   arr("friction_load_sensitivity"), arr("cornering_stiffness"),
+                   arr("cornering_stiffness_load_sensitivity"), arr("shape_factor", 1.4),
+                   arr("relaxation_length"))
+
+    def reshape(self, shape) -> "TyreLateral":
+        """The same parameters reshaped (for a ``(batch, wheels)`` layout)."""
+        return TyreLateral(*(np.reshape(getattr(self, f), shape) for f in self.__dataclass_fields__))
+
+    def stiffness(self, fz):
+        """Cornering stiffness at ``fz`` [N/rad]."""
+        return cornering_stiffness(fz, self.nominal_load, self.cornering_stiffness,
+                                   self.cornering_stiffness_load_sensitivity)
+
+    def force(self, alpha, fz):
+        """Lateral force [N] at slip angle ``alpha`` [rad] and load ``fz`` [N]."""
+        return lateral_force(self, alpha, fz)
+
+    def peak_force(self, fz):
+        """Largest lateral force the tyre can give at ``fz`` [N] (linear: unbounded, inf)."""
+        fz = np.maximum(np.asarray(fz, float), 0.0)
+        mf = peak_friction(fz, self.nominal_load, self.peak_friction, self.friction_load_sensitivity) * fz
+        return np.where(self.is_linear, np.inf, mf)
+
+
+def lateral_force(tyre: TyreLateral, alpha, fz):
+    """Lateral force of :class:`TyreLateral` wheels [N] (dispatches on the model)."""
+    lin = linear(alpha, fz, tyre.nominal_load, tyre.cornering_stiffness, tyre.cornering_stiffness_load_sensitivity)
+    if np.all(tyre.is_linear):
+        return lin
+    mf = magic_formula_simple(alpha, fz, tyre.nominal_load, tyre.peak_friction, tyre.friction_load_sensitivity,
+                              tyre.cornering_stiffness, tyre.cornering_stiffness_load_sensitivity,
+                              tyre.shape_factor)
+    return np.where(tyre.is_linear, lin, mf)
+
+
+def peak_slip_angle(tyre: TyreLateral, fz):
+    """Slip angle of the peak force [rad] (inf for ``linear`` or C <= 1)."""
+    fz = np.maximum(np.asarray(fz, float), 0.0)
+    D = peak_friction(fz, tyre.nominal_load, tyre.peak_friction, tyre.friction_load_sensitivity) * fz
+    Ca = tyre.stiffness(fz)
+    C = tyre.shape_factor
+    with np.errstate(divide="ignore", invalid="ignore"):
+        B = Ca / (C * D)
+        a = np.where(C > 1, np.tan(np.pi / (2 * np.where(C > 1, C, 2.0))) / B, np.inf)
+    return np.where(tyre.is_linear, np.inf, a)
