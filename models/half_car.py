@@ -122,7 +122,7 @@ def half_car(body_mass, pitch_inertia, a, b, front: dict, rear: dict, damper=Non
     for name, arr, allowed in (("sprung_mass", m, "> 0 [kg]"), ("inertia.pitch", I, "> 0 [kg m^2]"),
                                ("a (CG to front axle)", a, "> 0 [m]"), ("b (CG to rear axle)", b, "> 0 [m]")):
         if np.any(~(arr > 0)):
-            raise InputError(f"{name} = {arr[~(arr > 0)][0]!r}: must be {allowed}", field=name)
+            raise InputError(f"{name} = {float(arr[~(arr > 0)][0])!r}: must be {allowed}", field=name)
     L = a + b
     Mb = np.zeros((nb, 2, 2))
     Mb[:, 0, 0] = m[:, 0]

@@ -21,8 +21,10 @@ value (first order). It acts like a stiffness or damping of size ``omega_nl``
 (tyre rate over unsprung mass when the tyre is off the ground, bump-stop rate at
 the wheel over unsprung mass, the damper law's departure from its linear
 reference over unsprung mass), which gives a relative error of order
-``h * omega_nl / 2`` in the residual's effect and instability above
-``h * omega_nl ~ 2``. The rule used: ``h <= 0.2 / omega_nl`` is recommended
+``h * omega_nl / 2`` in the residual's effect. Held explicitly, a stiffness-like
+residual adds a spurious growth rate of about ``h * omega_nl**2 / 4`` [1/s] that the
+model's own damping must absorb (it does for short contacts such as lift-off and
+bump-stop strikes), and the step becomes useless beyond ``h * omega_nl ~ 2``. The rule used: ``h <= 0.2 / omega_nl`` is recommended
 (:func:`models.ride.step_rule`), ``h > 2 / omega_nl`` is rejected, and a run that
 diverges or turns non-finite raises :class:`~roads.errors.InputError` with a
 suggested step. For a Formula Student corner (kt 124.5 kN/m, mu 8.5 kg) the rule

@@ -71,7 +71,7 @@ def quarter_car(sprung_mass, unsprung_mass, spring_rate, motion_ratio, damping, 
     col = lambda a: np.ascontiguousarray(a.reshape(nb, 1))  # noqa: E731
     if np.any(~(ms > 0)):
         from roads.errors import InputError
-        raise InputError(f"{corner}.corner_sprung_mass = {ms[~(ms > 0)][0]!r}: must be > 0 [kg]",
+        raise InputError(f"{corner}.corner_sprung_mass = {float(ms[~(ms > 0)][0])!r}: must be > 0 [kg]",
                          field=f"{corner}.corner_sprung_mass")
     rest = 0.0 if damper is None else np.asarray(damper.force(np.zeros(nb)), float)
     model = RideModel(

@@ -167,11 +167,11 @@ def check_physical(model: RideModel, prefix: str = "") -> None:
             b, c = np.argwhere(bad)[0]
             corner = model.corner_names[c]
             where = f" (batch member {b})" if model.batch > 1 else ""
-            raise InputError(f"{p}{corner}.{name} = {arr[b, c]!r}: must be {allowed}{where}",
+            raise InputError(f"{p}{corner}.{name} = {float(arr[b, c])!r}: must be {allowed}{where}",
                              field=f"{p}{corner}.{name}")
     masses = np.linalg.eigvalsh(model.body_mass)
     if np.any(masses <= 0) or np.any(~np.isfinite(masses)):
-        raise InputError(f"{p}body mass and inertia = {masses.min()!r}: must be > 0 [kg, kg m^2]",
+        raise InputError(f"{p}body mass and inertia = {float(masses.min())!r}: must be > 0 [kg, kg m^2]",
                          field=f"{p}sprung_mass")
 
 
@@ -526,6 +526,8 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
         diverging run.
     """
     check_physical(model)
+    if not (np.isfinite(step) and step > 0):
+        raise InputError(f"step = {step!r}: must be > 0 [s]", field="step")
     zr = np.asarray(road_height, float)
     nc = model.n_corners
     if zr.ndim == 2:
