@@ -198,7 +198,7 @@ def _as_list(vehicles):
 
 
 def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), g: float = G_ACC,
-                          purpose: str = "the full-car handling model") -> FullCar:
+                          purpose: str = "the full-car handling model", common_reference: bool = True) -> FullCar:
     """Build a batch of full cars from vehicles that share everything but (possibly) dampers.
 
     Parameters
@@ -213,6 +213,12 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
         [m/s^2]
     purpose : str
         Quoted in the message when a key is missing.
+    common_reference : bool
+        Hold one linear damper reference per wheel (the batch mean of the laws'
+        secant rates) in the state matrix, so that a batch that differs only in its
+        dampers shares one linear part and steps with one matrix product; each
+        member's own law enters through the residual force (first-order error of
+        order ``h |dF/dv - c0| / (2 MR^2 m_u)``, see :mod:`models.integrate`).
 
     Returns
     -------
@@ -289,8 +295,20 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
                          f"upright)", field="front.anti_roll_stiffness")
     tyres = TyreLateral.from_specs([ax.tyre.lateral for v in vs for ax in (v.front, v.front, v.rear, v.rear)])
     tyres = tyres.reshape((nb, 4))
-    damper = DamperBatch.from_specs([ax.damper for v in vs for ax in (v.front, v.front, v.rear, v.rear)])
+    specs = [ax.damper for v in vs for ax in (v.front, v.front, v.rear, v.rear)]
+    damper = DamperBatch.from_specs(specs)
+    keys = [s.model_dump_json() for s in specs]
+    first = {}
+    for k, s in zip(keys, specs):
+        first.setdefault(k, s)
+    order = list(first)
+    unique = DamperBatch.from_specs([first[k] for k in order])
+    where = {k: i for i, k in enumerate(order)}
+    p["damper_index"] = np.array([where[k] for k in keys], np.intp).reshape(nb, 4)
+    p["damper_unique"] = unique
     c0 = reference_damping(damper, 4 * nb).reshape(nb, 4)
+    if common_reference:
+        c0 = np.broadcast_to(c0.mean(axis=0), (nb, 4)).copy()
     p["cw0"] = c0 / p["mr"] ** 2
     A, B, E, C = _build(p, tyres, speed, feedback)
     return FullCar(float(speed), p, tyres, c0, damper, A, B, E, C, tuple(map(float, feedback)))
@@ -445,8 +463,10 @@ def step_rule(car: FullCar) -> tuple[float, float]:
     kbs = np.where(np.isfinite(p["gap"]), p["kbs"], 0.0)
     w = np.maximum(w, np.sqrt(kbs / mr**2 / mu))
     v = np.linspace(-2.0, 2.0, 401)
-    F = np.asarray(car.damper.force(np.broadcast_to(v, (4 * car.batch, v.size)).copy()), float)
-    slope = np.abs(np.diff(F, axis=-1) / np.diff(v) - car.c0.reshape(-1, 1)).max(axis=-1).reshape(car.batch, 4)
+    unique, index = p["damper_unique"], p["damper_index"]
+    F = np.asarray(unique.force(np.broadcast_to(v, (len(unique), v.size)).copy()), float)
+    dF = (np.diff(F, axis=-1) / np.diff(v))[index]  # (batch, 4, 400)
+    slope = np.abs(dF - car.c0[:, :, None]).max(axis=-1)
     w = np.maximum(w, slope / mr**2 / mu)
     relax = np.where(p["sigma"] > 0, car.speed / np.where(p["sigma"] > 0, p["sigma"], 1.0), 0.0)
     w = np.maximum(w, relax)
@@ -454,17 +474,27 @@ def step_rule(car: FullCar) -> tuple[float, float]:
     return 0.2 / wmax, 2.0 / wmax
 
 
-def _residual_function(car: FullCar):
-    """``r(x, u) -> (r, aux)`` in the layout of :func:`models.integrate.integrate` (batch last)."""
+def _is_shared(car: FullCar) -> bool:
+    """True when every batch member has the same linear part (only the laws differ)."""
+    return all(np.array_equal(M, np.broadcast_to(M[:1], M.shape)) for M in (car.A, car.B, car.E, car.C))
+
+
+def _residual_function(car: FullCar, shared: bool):
+    """``r(x, u) -> (r, aux)`` in the layout of :func:`models.integrate.integrate` (batch last).
+
+    ``aux`` rows: tyre loads Fz >= 0 (4) [N], slip angles (4) [rad].
+    """
     p, nb = car.p, car.batch
-    C = car.C
-    n, m = N_STATES, N_INPUTS
-    idx = {k: car.output_index(k) for k in car.outputs}
-    # rows over x and u (residual-free parts) for damper velocity, tyre load and slip
-    vd = np.stack([C[:, idx[f"damper_velocity_{w}"], :n] for w in WHEELS], 0)  # (4, nb, n)
-    vd_cols = [[(j, vd[i, :, j].copy()) for j in range(n) if np.any(vd[i, :, j] != 0)] for i in range(4)]
-    al = np.stack([C[:, idx[f"slip_angle_{w}"], :n] for w in WHEELS], 0)
-    al_cols = [[(j, al[i, :, j].copy()) for j in range(n) if np.any(al[i, :, j] != 0)] for i in range(4)]
+    n = N_STATES
+    idx = [car.output_index(f"damper_velocity_{w}") for w in WHEELS] + \
+        [car.output_index(f"slip_angle_{w}") for w in WHEELS]
+    W = car.C[:, idx, :n]  # (nb, 8, n): damper velocities and slip angles from the state
+    if shared:
+        W0 = np.ascontiguousarray(W[0])
+        rows = lambda x: W0 @ x  # noqa: E731
+    else:
+        Wt = np.ascontiguousarray(W.transpose(1, 2, 0))  # (8, n, nb)
+        rows = lambda x: np.einsum("knb,nb->kb", Wt, x)  # noqa: E731
     fz0 = p["fz0"].T.copy()
     kt, ct = p["kt"].T.copy(), p["ct"].T.copy()
     has_ct = bool(np.any(ct != 0))
@@ -473,33 +503,67 @@ def _residual_function(car: FullCar):
     gap = np.where(np.isfinite(p["gap"]), p["gap"], 0.0).T.copy()
     kbs = np.where(np.isfinite(p["gap"]), p["kbs"], 0.0).T.copy()
     has_bs = bool(np.any(kbs > 0))
-    table = DamperTable.build(car.damper, 4 * nb)
-    laws = [table.evaluator(np.arange(nb) * 4 + i) for i in range(4)]
+    unique = p["damper_unique"]
+    table = DamperTable.build(unique, len(unique))
+    law = table.evaluator(p["damper_index"].T.copy())
     offset = np.asarray(car.damper.force(np.zeros(4 * nb)), float).reshape(nb, 4).T.copy()
     ty = car.tyres
     tyre_T = TyreLateral(*(np.ascontiguousarray(np.asarray(getattr(ty, f)).T) for f in ty.__dataclass_fields__))
     C0 = p["C0"].T.copy()
+    iD, iU = slice(_D, _D + 4), slice(_IZU, _IZU + 4)
 
     def residual(x, u):
         r = np.empty((N_RESID, nb))
         aux = np.empty((8, nb))
-        for i in range(4):
-            v = sum(c * x[j] for j, c in vd_cols[i])
-            f = laws[i](v) - offset[i] - c0[i] * v
-            if has_bs:
-                f += kbs[i] * np.maximum(-x[_S + i] * inv_mr[i] - gap[i], 0.0)
-            r[i] = f * inv_mr[i]
-            fz = fz0[i] - kt[i] * x[_D + i]
-            if has_ct:
-                fz -= ct[i] * (x[_IZU + i] - u[_U_ZR + i])
-            np.maximum(-fz, 0.0, out=r[4 + i])
-            np.maximum(fz, 0.0, out=aux[i])
-            aux[4 + i] = sum(c * x[j] for j, c in al_cols[i])
+        va = rows(x)
+        v = va[:4]
+        f = law(v) - offset - c0 * v
+        if has_bs:
+            f += kbs * np.maximum(-x[:4] * inv_mr - gap, 0.0)
+        r[:4] = f * inv_mr
+        fz = fz0 - kt * x[iD]
+        if has_ct:
+            fz -= ct * (x[iU] - u[:4])
+        np.maximum(-fz, 0.0, out=r[4:8])
+        np.maximum(fz, 0.0, out=aux[:4])
+        aux[4:] = va[4:]
         r[8:] = tyre_T.force(aux[4:], aux[:4]) - C0 * aux[4:]
         return r, aux
 
     residual.table = table
     return residual
+
+
+def _march_shared(disc, x0, U, residual, on_chunk, chunk=500, limit=1.0e4, suggest_step=None):
+    """The stepping of :func:`models.integrate.integrate` for a batch that shares one
+    linear part: one matrix product ``[Phi Gu Gr] @ [x; u; r]`` per step (batch last)."""
+    x = np.ascontiguousarray(np.asarray(x0, float).T)
+    n, nb = x.shape
+    steps = U.shape[0]
+    m = U.shape[-1]
+    q = disc.Gr.shape[-1]
+    K = n + m + q
+    M = np.ascontiguousarray(np.concatenate([disc.Phi[0], disc.Gu[0], disc.Gr[0]], axis=-1))
+    Uc = U[:, :, None] if U.ndim == 2 else np.swapaxes(U, 1, 2)
+    Z = np.empty((chunk, K, nb))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k0 in range(0, steps, chunk):
+            T = min(chunk, steps - k0)
+            for j in range(T):
+                z = Z[j]
+                z[:n] = x
+                z[n:n + m] = Uc[k0 + j]
+                r, _ = residual(x, z[n:n + m])
+                z[n + m:] = r
+                x = M @ z
+            if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(Z[:T])):
+                t = (k0 + T) * disc.step
+                hint = f"; use step <= {suggest_step:.3g} s" if suggest_step else "; use a smaller step"
+                raise InputError(
+                    f"simulation diverged (non-finite or unbounded state) before t = {t:.3g} s with "
+                    f"step = {disc.step:.3g} s{hint}", field="step")
+            on_chunk(k0, Z[:T], None)
+    return np.ascontiguousarray(x.T)
 
 
 @dataclass(frozen=True)
@@ -586,8 +650,12 @@ def simulate_full_car(car: FullCar, step: float, road_velocity=None, steer_rate=
         U[..., _U_DEL] = np.asarray(steer_rate, float)[:, None] if per_member else steer_rate
     if path_rate is not None:
         U[..., _U_PATH] = np.asarray(path_rate, float)[:, None] if per_member else path_rate
-    disc = discretise(car.A, car.B, car.E, step)
-    residual = _residual_function(car)
+    shared = _is_shared(car)
+    if shared:
+        disc = discretise(car.A[:1], car.B[:1], car.E[:1], step)
+    else:
+        disc = discretise(car.A, car.B, car.E, step)
+    residual = _residual_function(car, shared)
     C = np.ascontiguousarray(car.C.transpose(1, 2, 0))  # (p, K, nb)
     fz_rows = [car.output_index(f"fz_{w}") for w in WHEELS]
     fz0 = car.p["fz0"].T  # (4, nb)
@@ -613,7 +681,8 @@ def simulate_full_car(car: FullCar, step: float, road_velocity=None, steer_rate=
             times.append((k0 + sel) * step)
 
     x_init = np.zeros((nb, N_STATES)) if x0 is None else np.asarray(x0, float)
-    xf = integrate(disc, x_init, U, residual, on_chunk, limit=limit, suggest_step=rec)
+    march = _march_shared if shared else integrate
+    xf = march(disc, x_init, U, residual, on_chunk, limit=limit, suggest_step=rec)
     time = np.concatenate(times) if times else np.zeros(0)
     outs = {k: (np.concatenate(v, axis=0) if v else np.zeros((0, nb))) for k, v in kept.items()}
     return FullCarRun(time, outs, xf, step)
