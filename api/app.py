@@ -1,0 +1,94 @@
+"""The FastAPI application: ``create_app(settings)``.
+
+Routes are plain ``def`` functions (FastAPI runs them in its thread pool) that only
+touch the job store and result files; simulations run in worker child processes
+(:mod:`api.worker`), never in the server's event loop.
+"""
+
+from __future__ import annotations
+
+from contextlib import asynccontextmanager
+
+from fastapi import Depends, FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.openapi.utils import get_openapi
+from fastapi.responses import JSONResponse
+
+from api.deps import require_token
+from api.routes import analyse, health, jobs
+from api.schemas import AnalyseRequest, job_create_schema
+from api.settings import Settings, load_settings
+from api.store import JobStore, TransitionError
+from roads.errors import InputError
+
+
+def _readable(exc: RequestValidationError) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err.get("loc", ()))
+        value = err.get("input")
+        shown = "" if isinstance(value, (dict, list)) or value is None else f" = {value!r}"
+        parts.append(f"{loc}{shown}: {err.get('msg', 'invalid')}")
+    return "; ".join(parts) or "invalid request"
+
+
+def create_app(settings: Settings | None = None, store: JobStore | None = None) -> FastAPI:
+    """The service app; ``store`` defaults to one on ``settings.database``."""
+    settings = settings or load_settings()
+    owns_store = store is None
+    store = store or JobStore(settings.database)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        yield
+        if owns_store:
+            store.dispose()
+
+    app = FastAPI(
+        title="damperopt", version="1",
+        description="Damper-setting optimisation jobs: submit a job (spec/jobs.md), poll it, fetch its adjustment "
+                    "windows and revalving specification.",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.store = store
+
+    @app.exception_handler(InputError)
+    async def _input_error(_request: Request, exc: InputError):
+        return JSONResponse(status_code=422, content={"detail": str(exc)})
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation_error(_request: Request, exc: RequestValidationError):
+        return JSONResponse(status_code=422, content={"detail": _readable(exc)})
+
+    @app.exception_handler(TransitionError)
+    async def _transition_error(_request: Request, exc: TransitionError):
+        return JSONResponse(status_code=409, content={"detail": str(exc)})
+
+    auth = [Depends(require_token)]
+    app.include_router(jobs.router, dependencies=auth)
+    app.include_router(analyse.router, dependencies=auth)
+    app.include_router(health.router)
+
+    def openapi():
+        if app.openapi_schema:
+            return app.openapi_schema
+        schema = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
+        comps = schema.setdefault("components", {}).setdefault("schemas", {})
+        job = job_create_schema()
+        comps.update(job.pop("$defs", {}))
+        comps["JobCreate"] = job
+        analyse_schema = AnalyseRequest.model_json_schema(ref_template="#/components/schemas/{model}")
+        comps.update(analyse_schema.pop("$defs", {}))
+        comps["AnalyseRequest"] = analyse_schema
+        if settings.token() is not None:
+            schema["components"]["securitySchemes"] = {"bearer": {"type": "http", "scheme": "bearer"}}
+            for path, ops in schema["paths"].items():
+                if path != "/v1/health":
+                    for op in ops.values():
+                        op["security"] = [{"bearer": []}]
+        app.openapi_schema = schema
+        return schema
+
+    app.openapi = openapi
+    return app

@@ -1,0 +1,74 @@
+"""FastAPI dependencies: settings, the job store, authentication, bounded JSON bodies."""
+
+from __future__ import annotations
+
+import json
+import secrets
+from typing import Annotated, Any
+
+from fastapi import Depends, HTTPException, Request, status
+
+from api.settings import Settings
+from api.store import JobStore
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_store(request: Request) -> JobStore:
+    return request.app.state.store
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+StoreDep = Annotated[JobStore, Depends(get_store)]
+
+
+def require_token(request: Request, settings: SettingsDep) -> None:
+    """With ``DAMPEROPT_API_TOKEN`` set, demand ``Authorization: Bearer <token>``; else 401."""
+    token = settings.token()
+    if token is None:
+        return
+    header = request.headers.get("authorization", "")
+    scheme, _, given = header.partition(" ")
+    if scheme.lower() != "bearer" or not secrets.compare_digest(given.strip().encode(), token.encode()):
+        raise HTTPException(
+            status.HTTP_401_UNAUTHORIZED,
+            detail="missing or wrong bearer token: send 'Authorization: Bearer <token>' "
+                   "(the server's DAMPEROPT_API_TOKEN)",
+            headers={"WWW-Authenticate": "Bearer"},
+        )
+
+
+async def read_json_body(request: Request, settings: SettingsDep) -> Any:
+    """The request body parsed as JSON, at most ``max_body_bytes`` (else 413), else 422."""
+    limit = settings.max_body_bytes
+    declared = request.headers.get("content-length")
+    if declared is not None:
+        try:
+            if int(declared) > limit:
+                raise HTTPException(status.HTTP_413_CONTENT_TOO_LARGE,
+                                    detail=f"request body of {int(declared)} bytes: must be at most {limit} bytes (1 MiB)")
+        except ValueError:
+            raise HTTPException(status.HTTP_400_BAD_REQUEST, detail="Content-Length is not a number") from None
+    chunks, size = [], 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > limit:
+            raise HTTPException(status.HTTP_413_CONTENT_TOO_LARGE,
+                                detail=f"request body over {limit} bytes: must be at most {limit} bytes (1 MiB)")
+        chunks.append(chunk)
+    raw = b"".join(chunks)
+    if not raw.strip():
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail="body: required; send a JSON job document")
+    try:
+        return json.loads(raw, parse_constant=_reject_constant)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail=f"body: not valid JSON: {exc}") from None
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number; use a finite number")
+
+
+JsonBody = Annotated[Any, Depends(read_json_body)]
