@@ -66,6 +66,31 @@ class Discrete:
     Gr: np.ndarray
 
 
+def expm_batch(M: np.ndarray) -> np.ndarray:
+    """Matrix exponential of a batch of small matrices (..., k, k).
+
+    Scaling and squaring with a degree-18 Taylor polynomial: the batch is scaled by
+    2^-s so that every member's 1-norm is <= 1/2 (truncation error below
+    0.5^19/19! ~ 2e-23, i.e. round-off), the polynomial is evaluated by Horner's
+    rule with batched matrix products and squared s times. For one matrix it
+    agrees with :func:`scipy.linalg.expm` to round-off (tested); for a batch it is
+    one vectorised computation instead of one Pade evaluation per member.
+    """
+    M = np.asarray(M, float)
+    if M.ndim == 2:
+        return scipy.linalg.expm(M)
+    norm = float(np.max(np.abs(M).sum(axis=-2))) if M.size else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
+    X = M / 2.0**s
+    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
+    E = eye + X / 18.0
+    for k in range(17, 0, -1):
+        E = eye + (X @ E) / k
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
 def discretise(A, B, E, step: float) -> Discrete:
     """Exact discretisation by the matrix exponential of the augmented matrix.
 
@@ -85,7 +110,7 @@ def discretise(A, B, E, step: float) -> Discrete:
     M[:, :n, :n] = A
     M[:, :n, n:n + m] = B
     M[:, :n, n + m:] = E
-    X = scipy.linalg.expm(M * step)
+    X = expm_batch(M * step)
     return Discrete(step, X[:, :n, :n].copy(), X[:, :n, n:n + m].copy(), X[:, :n, n + m:].copy())
 
 

@@ -44,18 +44,19 @@ class RideAccumulator:
         self.wheels = tuple(wheels)
         nw = len(self.wheels)
         self.batch = batch
-        self.static = np.broadcast_to(np.asarray(static_load, float), (batch, nw))
+        # internal layout: (wheel, batch), batch last like the integrator
+        self.static = np.ascontiguousarray(np.broadcast_to(np.asarray(static_load, float), (batch, nw)).T)
         self.edges = np.asarray(edges, float)
         self.n = 0
-        z = lambda: np.zeros((batch, nw))  # noqa: E731
+        z = lambda: np.zeros((nw, batch))  # noqa: E731
         self.s = {k: z() for k in ("fz", "acc", "travel", "vel")}
         self.ss = {k: z() for k in ("fz", "acc", "travel", "vel")}
         self.lift = z()
         self.peak = z()
-        self.hist = np.zeros((batch, nw, self.edges.size + 1))
+        self.hist = np.zeros(nw * batch * (self.edges.size + 1))
 
     def add(self, fz, acc, travel, vel):
-        """Add samples, each (T, batch, nw): total tyre load [N], body acceleration
+        """Add samples, each (T, n_wheels, batch): total tyre load [N], body acceleration
         [m/s^2], damper travel from static [m], damper velocity [m/s]."""
         T = fz.shape[0]
         if T == 0:
@@ -64,31 +65,33 @@ class RideAccumulator:
         fzd = fz - self.static  # sums about the static load keep precision
         for key, a in (("fz", fzd), ("acc", acc), ("travel", travel), ("vel", vel)):
             self.s[key] += a.sum(axis=0)
-            self.ss[key] += np.einsum("tbw,tbw->bw", a, a)
+            self.ss[key] += np.einsum("twb,twb->wb", a, a)
         self.lift += (fz <= 0.0).sum(axis=0)
         np.maximum(self.peak, np.abs(travel).max(axis=0), out=self.peak)
         nbin = self.edges.size + 1
         idx = np.searchsorted(self.edges, vel, side="right")  # 0..len(edges)
-        flat = idx + nbin * np.arange(self.batch * len(self.wheels)).reshape(1, self.batch, -1)
-        self.hist += np.bincount(flat.ravel(), minlength=nbin * self.batch * len(self.wheels)).reshape(
-            self.batch, len(self.wheels), nbin)
+        idx += nbin * np.arange(self.static.size).reshape(1, *self.static.shape)
+        self.hist += np.bincount(idx.ravel(), minlength=self.hist.size)
 
     def result(self) -> dict:
         """Arrays of metrics, each (batch, nw); histogram (batch, nw, bins)."""
         n = max(self.n, 1)
         mean = {k: v / n for k, v in self.s.items()}
         std = {k: np.sqrt(np.clip(self.ss[k] / n - mean[k] ** 2, 0, None)) for k in self.s}
+        T = lambda a: np.ascontiguousarray(a.T)  # noqa: E731
+        nw = len(self.wheels)
         return {
-            "fz_rms": std["fz"],
-            "fz_dlc": std["fz"] / self.static,
-            "fz_mean": self.static + mean["fz"],
-            "lift_off_fraction": self.lift / n,
-            "body_acc_rms": std["acc"],
-            "travel_rms": std["travel"],
-            "travel_peak": self.peak.copy(),
-            "damper_velocity_rms": np.sqrt(self.ss["vel"] / n),
-            "drift": mean["travel"],
-            "damper_velocity_histogram": self.hist / n,
+            "fz_rms": T(std["fz"]),
+            "fz_dlc": T(std["fz"] / self.static),
+            "fz_mean": T(self.static + mean["fz"]),
+            "lift_off_fraction": T(self.lift / n),
+            "body_acc_rms": T(std["acc"]),
+            "travel_rms": T(std["travel"]),
+            "travel_peak": T(self.peak),
+            "damper_velocity_rms": T(np.sqrt(self.ss["vel"] / n)),
+            "drift": T(mean["travel"]),
+            "damper_velocity_histogram": np.ascontiguousarray(
+                self.hist.reshape(nw, self.batch, -1).transpose(1, 0, 2) / n),
             "samples": self.n,
         }
 

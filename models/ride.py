@@ -301,11 +301,11 @@ class DamperTable:
     """A batch of damper laws tabulated for fast evaluation inside the time loop.
 
     The law's own ``force`` is sampled once on a grid uniform in
-    ``u = asinh(v / v_s)`` (``v_s`` = 20 mm/s, |v| <= 20 m/s, 2001 points: 0.15 mm/s
-    spacing at rest, 0.4 mm/s at 50 mm/s, 8 mm/s at 1 m/s) and interpolated
-    linearly in u. ``max_error`` is the largest difference from the law at the
+    ``u = asinh(v / v_s)`` (``v_s`` = 20 mm/s, |v| <= 10 m/s, 1001 points: 0.28 mm/s
+    spacing at rest, 0.75 mm/s at 50 mm/s, 14 mm/s at 1 m/s; beyond 10 m/s the
+    end intervals extend linearly in u) and interpolated linearly in u. ``max_error`` is the largest difference from the law at the
     interval midpoints [N] (at a knee of a piecewise-linear law it is about
-    slope change x spacing / 4, i.e. well under 1 N).
+    slope change x spacing / 4, i.e. under 1 N for Formula Student laws).
 
     Attributes
     ----------
@@ -323,8 +323,18 @@ class DamperTable:
     u_max: float
     max_error: float
 
+    def max_slope_departure(self, size: int, c0: np.ndarray, v_max: float = 2.0) -> np.ndarray:
+        """Largest |dF/dv - c0| over |v| <= ``v_max`` per member [N s/m] (from the table)."""
+        u = np.linspace(-self.u_max, self.u_max, self.points)
+        v = self.v_s * np.sinh(u)
+        F = self.force.reshape(size, self.points)
+        slope = np.diff(F, axis=-1) / np.diff(v)
+        vm = 0.5 * (v[1:] + v[:-1])
+        sel = np.abs(vm) <= v_max
+        return np.abs(slope[:, sel] - np.asarray(c0).reshape(-1, 1)).max(axis=-1)
+
     @classmethod
-    def build(cls, damper, size: int, points: int = 2001, v_s: float = 0.02, v_max: float = 20.0):
+    def build(cls, damper, size: int, points: int = 1001, v_s: float = 0.02, v_max: float = 10.0):
         """Tabulate ``damper`` (``size`` members); the error is checked on up to 64 of them."""
         u_max = float(np.arcsinh(v_max / v_s))
         u = np.linspace(-u_max, u_max, points)
@@ -345,9 +355,11 @@ class DamperTable:
         inv_vs, um = 1.0 / self.v_s, self.u_max
         off = np.asarray(index, np.intp) * N
 
+        hi = float(N - 2)
+
         def f(v):
             fi = (np.arcsinh(v * inv_vs) + um) * scale
-            i0 = np.clip(fi.astype(np.intp), 0, N - 2)
+            i0 = np.minimum(np.maximum(fi, 0.0), hi).astype(np.intp)
             w = fi - i0
             j = i0 + off
             f0 = tab[j]
@@ -356,7 +368,7 @@ class DamperTable:
         return f
 
 
-def residual_function(model: RideModel, tabulate: bool = True):
+def residual_function(model: RideModel, tabulate: bool = True, table=None):
     """Build ``r(x, zr_dot) -> (r, aux)``, the residual forces at one instant.
 
     Parameters
@@ -365,6 +377,8 @@ def residual_function(model: RideModel, tabulate: bool = True):
     tabulate : bool
         Evaluate the damper law through a :class:`DamperTable` (fast; error
         ``table.max_error``) instead of calling its ``force`` every step.
+    table : DamperTable, optional
+        A table already built for ``model.damper``.
 
     Returns
     -------
@@ -396,12 +410,13 @@ def residual_function(model: RideModel, tabulate: bool = True):
     fz0, kt, ct = model.static_tyre_load.T.copy(), model.tyre_rate.T.copy(), model.tyre_damping.T.copy()
     has_ct = [bool(np.any(ct[i] != 0)) for i in range(nc)]
     damper = model.damper
-    table = None
     laws = []
     if damper is not None:
         offset = np.asarray(damper.force(np.zeros(B * nc)), float).reshape(B, nc).T.copy()
-        if tabulate:
+        if tabulate and table is None:
             table = DamperTable.build(damper, B * nc)
+        if not tabulate:
+            table = None
         for i in range(nc):
             idx = np.arange(B) * nc + i
             if table is not None:
@@ -440,7 +455,7 @@ def residual_function(model: RideModel, tabulate: bool = True):
     return residual
 
 
-def step_rule(model: RideModel) -> tuple[float, float]:
+def step_rule(model: RideModel, table=None) -> tuple[float, float]:
     """Recommended and largest time step for :func:`simulate` [s].
 
     Returns
@@ -456,7 +471,11 @@ def step_rule(model: RideModel) -> tuple[float, float]:
     w = np.sqrt(model.tyre_rate / mu)
     kbs = np.where(np.isfinite(model.bump_stop_gap), model.bump_stop_rate, 0.0)
     w = np.maximum(w, np.sqrt(kbs / mr**2 / mu))
-    if model.damper is not None:
+    if model.damper is not None and table is not None:
+        nb, nc = model.batch, model.n_corners
+        slope = table.max_slope_departure(nb * nc, model.damping.reshape(-1)).reshape(nb, nc)
+        w = np.maximum(w, slope / mr**2 / mu)
+    elif model.damper is not None:
         v = np.linspace(-2.0, 2.0, 801)
         nb, nc = model.batch, model.n_corners
         F = np.asarray(model.damper.force(np.broadcast_to(v, (nb * nc, v.size)).copy()), float).reshape(nb, nc, -1)
@@ -535,7 +554,8 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
     if zr.ndim != 3 or zr.shape[-1] != nc or zr.shape[0] < 2:
         raise InputError(f"road input shape {zr.shape}: must be (steps+1, {nc}) or (steps+1, batch, {nc})")
     steps = zr.shape[0] - 1
-    rec, largest = step_rule(model)
+    table = DamperTable.build(model.damper, model.batch * nc) if (tabulate and model.damper is not None) else None
+    rec, largest = step_rule(model, table)
     if step > largest:
         raise InputError(
             f"step = {step!r}: must be <= {largest:.3g} s for this vehicle (the stiffest residual mode "
@@ -546,7 +566,7 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
                          field="settle")
     lin, extra = state_space(model)
     disc = discretise(lin.A, lin.B, extra["E"], step)
-    residual = residual_function(model, tabulate=tabulate)
+    residual = residual_function(model, tabulate=tabulate, table=table)
     u = np.diff(zr, axis=0) / step
     if u.shape[1] == 1:
         u = u[:, 0, :]
@@ -575,7 +595,7 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
             bacc[:, i, :] = sum(c * Z[:, k, :] for k, c in acc_terms[i])
         sw = lambda a: np.swapaxes(a, 1, 2)  # noqa: E731  (T, nc, B) -> (T, B, nc)
         if j0 < Z.shape[0]:
-            acc.add(sw(fz[j0:]), sw(bacc[j0:]), sw(travel[j0:]), sw(vel[j0:]))
+            acc.add(fz[j0:], bacc[j0:], travel[j0:], vel[j0:])
         if sel.size:
             ks = k0 + sel
             road = np.broadcast_to(zr[ks], (sel.size, model.batch, nc))

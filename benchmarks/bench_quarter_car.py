@@ -1,0 +1,123 @@
+"""Quarter-car throughput: batched exact-discretisation integrator vs scipy solve_ivp,
+Lyapunov RMS evaluations per second, and the batch's peak memory.
+
+Run: ``python benchmarks/bench_quarter_car.py [--batch 1000] [--duration 10]``.
+
+The problem: URE05e front corner (69.95 kg, 8.5 kg, 61 kN/m at the damper, MR 2,
+124.5 kN/m tyre) with a dual-rate damper (e_d 0.3, knee 50 mm/s, c_high 1500 N s/m,
+c swept 1000-8000 N s/m across the batch), tyre lift-off, over a w = 2 road at 20 m/s
+(S(n) = 2e-6 n^-2), 1 ms step. The baseline integrates the same equations (same
+damper law, same lift-off, same road, linearly interpolated) one configuration at a
+time with ``solve_ivp`` (RK45, rtol 1e-6), the usual way to write it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import tracemalloc
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from models.dampers import DamperBatch
+from models.linear import lyapunov_rms, white_road_intensity
+from models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
+from models.ride import G_ACC, simulate
+
+MS, MU, K, MR, KT = 69.95, 8.5, 61000.0, 2.0, 124496.0
+SPEED, C_ROAD, STEP = 20.0, 2.0e-6, 1.0e-3
+
+
+def road(duration, seed=1):
+    rng = np.random.default_rng(seed)
+    q = white_road_intensity(C_ROAD, SPEED)
+    u = rng.normal(0.0, np.sqrt(q / STEP), int(round(duration / STEP)))
+    return np.concatenate([[0.0], np.cumsum(u) * STEP])
+
+
+def batch_model(n):
+    d = DamperBatch.from_dual_rate(c=np.linspace(1000, 8000, n), e_d=0.3, knee=0.05, c_high=1500.0)
+    return quarter_car(MS, MU, K, MR, reference_damping(d, n), KT, damper=d), d
+
+
+def bench_batch(n, duration):
+    zr = road(duration)
+    model, _ = batch_model(n)
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    simulate(model, zr[:, None], STEP, settle=1.0)
+    wall = time.perf_counter() - t0
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return n * duration / wall, wall, peak
+
+
+def bench_solve_ivp(n_cfg, duration):
+    zr = road(duration)
+    t_grid = np.arange(zr.size) * STEP
+    zr_dot = np.concatenate([np.diff(zr) / STEP, [0.0]])
+    _, d = batch_model(n_cfg)
+    fz0 = (MS + MU) * G_ACC
+    kw = K / MR**2
+    rest = float(d.force(np.zeros(n_cfg))[0])
+    wall = 0.0
+    for i in range(n_cfg):
+        law = DamperBatch.from_dual_rate(c=[float(d.low_speed_rebound[i] + d.low_speed_compression[i]) / 2],
+                                         e_d=0.3, knee=0.05, c_high=1500.0)
+
+        def rhs(t, y):
+            s, dt, vs, vu = y  # suspension and tyre extension at the wheel, body and wheel velocity
+            k = min(int(t / STEP), zr_dot.size - 1)
+            v = (vu - vs) / MR
+            fs = -kw * s + (law.force(np.array([v]))[0] - rest) / MR
+            fz = max(fz0 - KT * dt, 0.0) - fz0
+            return [vs - vu, vu - zr_dot[k], fs / MS, (-fs + fz) / MU]
+
+        t0 = time.perf_counter()
+        solve_ivp(rhs, (0.0, duration), [0.0, 0.0, 0.0, 0.0], method="RK45", rtol=1e-6, atol=1e-9,
+                  max_step=5 * STEP, t_eval=t_grid[:: 10])
+        wall += time.perf_counter() - t0
+    return n_cfg * duration / wall
+
+
+def bench_lyapunov(n):
+    c = np.linspace(1000, 8000, n)
+    q = white_road_intensity(C_ROAD, SPEED)
+    t0 = time.perf_counter()
+    reps = 0
+    while time.perf_counter() - t0 < 2.0:
+        lyapunov_rms(quarter_car_state_space(quarter_car(MS, MU, K, MR, c, KT)), q)
+        reps += 1
+    batched = reps * n / (time.perf_counter() - t0)
+    # one at a time through scipy (Bartels-Stewart), for reference
+    t0 = time.perf_counter()
+    lin = quarter_car_state_space(quarter_car(MS, MU, K, MR, 3000.0, KT)).select(0)
+    k = 0
+    while time.perf_counter() - t0 < 1.0:
+        lyapunov_rms(lin, q)
+        k += 1
+    single = k / (time.perf_counter() - t0)
+    return batched, single
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batch", type=int, default=1000)
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--baseline-configs", type=int, default=2)
+    args = ap.parse_args(argv)
+    rate, wall, peak = bench_batch(args.batch, args.duration)
+    base = bench_solve_ivp(args.baseline_configs, min(args.duration, 1.0))
+    ly_batch, ly_single = bench_lyapunov(args.batch)
+    print(f"quarter car, batch {args.batch} nonlinear configs, {args.duration:g} s at {STEP * 1e3:g} ms step")
+    print(f"  batched integrator : {rate:12,.0f} config-s/s  (wall {wall:.2f} s; target >= 10,000)")
+    print(f"  solve_ivp baseline : {base:12,.1f} config-s/s  ({args.baseline_configs} configs, RK45 rtol 1e-6)")
+    print(f"  ratio              : {rate / base:12,.0f} x  (target >= 300 x)")
+    print(f"  Lyapunov RMS       : {ly_batch:12,.0f} evaluations/s batched ({ly_single:,.0f}/s one at a time "
+          f"with scipy; target >= 10,000)")
+    print(f"  peak memory        : {peak / 2**20:12,.1f} MiB (tracemalloc, batch of {args.batch})")
+
+
+if __name__ == "__main__":
+    main()
