@@ -359,7 +359,7 @@ class DamperTable:
 
         def f(v):
             fi = (np.arcsinh(v * inv_vs) + um) * scale
-            i0 = np.minimum(np.maximum(fi, 0.0), hi).astype(np.intp)
+            i0 = np.fmin(np.fmax(fi, 0.0), hi).astype(np.intp)  # fmax/fmin: NaN -> 0, w stays NaN
             w = fi - i0
             j = i0 + off
             f0 = tab[j]
