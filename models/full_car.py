@@ -517,7 +517,10 @@ def _residual_function(car: FullCar, shared: bool):
         aux = np.empty((8, nb))
         va = rows(x)
         v = va[:4]
-        f = law(v) - offset - c0 * v
+        # a diverging run (a car that spun off a skidpad) must reach the integrator's
+        # divergence check, not break the table look-up: non-finite velocities read as 0
+        vt = v if np.isfinite(v).all() else np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0)
+        f = law(vt) - offset - c0 * v
         if has_bs:
             f += kbs * np.maximum(-x[:4] * inv_mr - gap, 0.0)
         r[:4] = f * inv_mr

@@ -220,7 +220,8 @@ def steady_state_cornering(car, lateral_acceleration: float, curvature: float, g
         fzp = fz[[i, j]]
         cap = sub.peak_force(fzp)
         from models.tyres import peak_slip_angle
-        amax = float(np.min(peak_slip_angle(sub, fzp)))
+        amax = peak_slip_angle(sub, np.maximum(fzp, 1.0))
+        amax = float(np.min(np.where(np.isfinite(amax), amax, 0.5)))
         amax = min(amax, 0.5)
         total = lambda al: float(np.sum(sub.force(al, fzp)))  # noqa: E731
         target = abs(F)
@@ -270,7 +271,8 @@ class _Window:
         if j0 >= j1:
             return
         sl = slice(j0, j1)
-        stack = lambda key: np.stack([Y[f"{key}_{w}"][sl] for w in WHEELS], axis=-1)  # noqa: E731
+        # (T, n_wheels, batch): the accumulator's batch-last layout
+        stack = lambda key: np.stack([Y[f"{key}_{w}"][sl] for w in WHEELS], axis=1)  # noqa: E731
         self.ride.add(stack("fz"), stack("body_acc"), stack("travel"), stack("damper_velocity"))
         for k in _KEEP_MEANS:
             self.sums[k] += Y[k][sl].sum(axis=0)
