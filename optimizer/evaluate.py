@@ -26,8 +26,8 @@ from optimizer.jobs import Job, JobScenario
 from optimizer.search import Evaluation
 from roads.errors import InputError
 
-__all__ = ["Problem", "problems_for", "searched_damper", "vehicles_for", "scenario_batch", "make_simulate",
-           "evaluate_vehicles"]
+__all__ = ["Problem", "problems_for", "searched_damper", "vehicle_with", "vehicles_for", "scenario_batch", "make_simulate",
+           "evaluate_vehicles", "evaluate_json", "evaluator_json"]
 
 _MODEL_CLASS = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
 
@@ -111,17 +111,19 @@ def searched_damper(current, damper_model: str, values: dict, where: str = "damp
     return parse_damper(base, where)
 
 
+def vehicle_with(base: Vehicle, values: dict[str, dict[str, float]], damper_model: str) -> Vehicle:
+    """``base`` with each axle of ``values`` carrying the searched damper with those parameters."""
+    upd = {}
+    for axle, vals in values.items():
+        ax = getattr(base, axle)
+        upd[axle] = ax.model_copy(update={"damper": searched_damper(ax.damper, damper_model, vals,
+                                                                  f"vehicle.{axle}.damper")})
+    return base.model_copy(update=upd)
+
+
 def vehicles_for(base: Vehicle, problem: Problem, X, damper_model: str) -> list[Vehicle]:
     """One vehicle per row of ``X``, the problem's axles carrying the searched dampers."""
-    out = []
-    for x in np.atleast_2d(X):
-        upd = {}
-        for axle, values in problem.split(x).items():
-            ax = getattr(base, axle)
-            upd[axle] = ax.model_copy(update={"damper": searched_damper(ax.damper, damper_model, values,
-                                                                      f"vehicle.{axle}.damper")})
-        out.append(base.model_copy(update=upd))
-    return out
+    return [vehicle_with(base, problem.split(x), damper_model) for x in np.atleast_2d(X)]
 
 
 def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job, axles: Sequence[str]) -> dict:
@@ -211,14 +213,26 @@ def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str
     return Evaluation(np.stack(obj_cols, axis=1), violation, by), raw
 
 
-def _chunk_eval(job_json: str, base_json: str, problem: Problem, X: np.ndarray, damper_model: str) -> Evaluation:
+def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple) -> tuple[Evaluation, list]:
+    """:func:`evaluate_vehicles` on JSON arguments: the form joblib ships to workers and caches on."""
+    import json as _json
+
     from models.vehicle import parse_vehicle
-    from optimizer.jobs import Job
 
     job = Job.model_validate_json(job_json)
-    base = parse_vehicle(__import__("json").loads(base_json))
-    ev, _ = evaluate_vehicles(job, vehicles_for(base, problem, X, damper_model), problem.axles)
-    return ev
+    vehicles = [parse_vehicle(_json.loads(v)) for v in vehicles_json]
+    return evaluate_vehicles(job, vehicles, axles)
+
+
+def evaluator_json(job: Job, memory=None):
+    """``f(vehicles, axles) -> (Evaluation, raw)``, cached by ``memory`` (a joblib.Memory) if given."""
+    job_json = job.model_dump_json()
+    fn = memory.cache(evaluate_json) if memory is not None else evaluate_json
+
+    def f(vehicles, axles):
+        return fn(job_json, tuple(v.model_dump_json(exclude_none=True) for v in vehicles), tuple(axles))
+
+    return f
 
 
 def make_simulate(job: Job, base: Vehicle, problem: Problem, n_jobs: int = 1, backend: str = "loky",
@@ -233,25 +247,26 @@ def make_simulate(job: Job, base: Vehicle, problem: Problem, n_jobs: int = 1, ba
         joblib backend (``loky``; ``dask`` inside a ``joblib.parallel_config`` with a
         dask client).
     memory : joblib.Memory, optional
-        Caches chunk evaluations keyed by the job's canonical JSON, the base vehicle,
-        the problem and the parameter rows (and the package version through the
-        cache folder), so a rerun recomputes nothing.
+        Caches evaluations keyed by the job's canonical JSON, the vehicles' JSON and the
+        axles (and the package version through the cache folder), so a rerun
+        recomputes nothing.
     """
     import joblib
 
     job_json = job.model_dump_json()
-    base_json = base.model_dump_json(exclude_none=True)
-    fn = memory.cache(_chunk_eval) if memory is not None else _chunk_eval
+    fn = memory.cache(evaluate_json) if memory is not None else evaluate_json
 
     def simulate(X: np.ndarray) -> Evaluation:
         X = np.atleast_2d(X)
         parts = max(1, min(n_jobs, X.shape[0]))
-        chunks = np.array_split(X, parts)
+        chunks = [tuple(v.model_dump_json(exclude_none=True) for v in vehicles_for(base, problem, c,
+                                                                                 job.search.damper_model))
+                  for c in np.array_split(X, parts)]
         if parts == 1:
-            evs = [fn(job_json, base_json, problem, chunks[0], job.search.damper_model)]
+            evs = [fn(job_json, chunks[0], problem.axles)[0]]
         else:
-            evs = joblib.Parallel(n_jobs=parts, backend=backend)(
-                joblib.delayed(fn)(job_json, base_json, problem, c, job.search.damper_model) for c in chunks)
+            evs = [r[0] for r in joblib.Parallel(n_jobs=parts, backend=backend)(
+                joblib.delayed(fn)(job_json, c, problem.axles) for c in chunks)]
         return Evaluation(np.concatenate([e.objectives for e in evs]), np.concatenate([e.violation for e in evs]),
                           [b for e in evs for b in e.violated_by])
 

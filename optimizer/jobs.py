@@ -16,7 +16,6 @@ from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from models.dampers import DAMPER_MODELS
 from models.vehicle import Vehicle, load_vehicle, parse_vehicle
 from optimizer.revalving import DEFAULT_VELOCITIES
 from roads.errors import InputError

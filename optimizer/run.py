@@ -21,11 +21,11 @@ import numpy as np
 
 from models.damping import critical_damping
 from models.vehicle import Vehicle, corner_sprung_mass
-from optimizer.evaluate import Problem, evaluate_vehicles, make_simulate, problems_for, searched_damper, vehicles_for
+from optimizer.evaluate import Problem, _violations, evaluator_json, make_simulate, problems_for, searched_damper, vehicle_with
 from optimizer.jobs import Job, count_evaluations, spec_hash
 from optimizer.revalving import RevalvingSpec, axle_revalving
 from optimizer.search import Evaluator, get_method
-from optimizer.windows import coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
+from optimizer.windows import AxleWindow, coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
 
 __all__ = ["run_job", "package_version", "JobFailed"]
 
@@ -175,6 +175,7 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
     per_scenario: dict = {s.name: {"optimum": {}, "intervals": {}, "objective": []} for s in obj_sc}
     windows: dict = {a: {} for a in ("front", "rear")}
     lines: dict = {}
+    search_info: dict = {}
     evaluations = 0
     for problem in problems_for(job):
         label = "+".join(problem.axles)
@@ -183,6 +184,8 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
         method = get_method(job.search.method)
         opts = _method_options(job, problem, base)
         res = method(ev, "weighted", opts)
+        search_info[label] = {"method": res.method, "message": res.message, "evaluations": ev.nfev,
+                              "gradient_evaluations": res.get("gradient_evaluations")}
         if res.x is None:
             raise JobFailed(f"{label}: no parameter set in the search box meets the constraints "
                             f"(e.g. {next((b for b in ev.history()[3] if b), 'a constraint')} is violated everywhere)")
@@ -195,17 +198,24 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
             if x_s is None:
                 raise JobFailed(f"{label}: scenario {s.name!r} has no feasible optimum in the search box")
             xs[s.name] = (x_s, f_s)
-        # intervals: 1-D lines through each scenario's optimum
+        # intervals: 1-D lines through each scenario's optimum, all simulated in one batch
+        todo = []
         for j, s in enumerate(obj_sc):
             x_s, f_s = xs[s.name]
             for i, name in enumerate(problem.names):
-                if problem.upper[i] <= problem.lower[i]:
-                    continue
-                grid, X = _line(ev, x_s, i, job.window.points)
-                F, V, _ = ev(X)
-                lines.setdefault(name, {})[s.name] = (grid.tolist(), F[:, j].tolist(), (V <= 0).tolist())
-                a, p = name.split(".", 1)
-                per_scenario[s.name]["intervals"].setdefault(a, {})[p] = list(_interval(grid, F[:, j], x_s[i], f_s, tol))
+                if problem.upper[i] > problem.lower[i]:
+                    grid, X = _line(ev, x_s, i, job.window.points)
+                    todo.append((j, s, i, name, grid, X))
+        if todo:
+            ev(np.vstack([t[5] for t in todo]))
+        for j, s, i, name, grid, X in todo:
+            x_s, f_s = xs[s.name]
+            F, V, _ = ev(X)
+            lines.setdefault(name, {})[s.name] = (grid.tolist(), F[:, j].tolist(), (V <= 0).tolist())
+            a, p = name.split(".", 1)
+            per_scenario[s.name]["intervals"].setdefault(a, {})[p] = list(_interval(grid, F[:, j], x_s[i], f_s, tol))
+        for j, s in enumerate(obj_sc):
+            x_s, f_s = xs[s.name]
             for a, vals in problem.split(x_s).items():
                 per_scenario[s.name]["optimum"].setdefault(a, {}).update(vals)
             per_scenario[s.name]["objective"].append(f_s)
@@ -223,8 +233,6 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
                 _, V, by = ev(X)
                 return [(bool(v <= 0), b) for v, b in zip(V, by)]
 
-            from optimizer.windows import AxleWindow
-
             shrunk = shrink_to_feasible(AxleWindow(free, {p: w.bound_by[p] for p in free}), optimum[a], feasible,
                                         points=job.window.points)
             params = {**w.params, **shrunk.params}
@@ -233,43 +241,36 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
         done_before[0] += ev.nfev
 
     searched = list(job.search.axles)
-    # the recommended vehicle and the baseline, on all scenarios, all searched axles
-    from optimizer.evaluate import Problem as _P
-
-    all_names = tuple(f"{a}.{p}" for a in searched for p in optimum[a])
-    full = _P(tuple(searched), tuple(job.search.parameters), all_names, np.zeros(len(all_names)), np.zeros(len(all_names)))
-    rec_vehicle = vehicles_for(base, full, [[optimum[a][p] for a in searched for p in optimum[a]]],
-                               job.search.damper_model)[0]
-    (base_ev, base_raw), (rec_ev, rec_raw) = (evaluate_vehicles(job, [base], searched),
-                                              evaluate_vehicles(job, [rec_vehicle], searched))
-    evaluations += 2
-    base_obj = float(base_ev.objectives[0] @ weights / weights.sum())
-    rec_obj = float(rec_ev.objectives[0] @ weights / weights.sum())
+    # the recommended vehicle, the baseline and each scenario's optimum, on all scenarios
+    rec_vehicle = vehicle_with(base, {a: optimum[a] for a in searched}, job.search.damper_model)
+    scen_vehicles = [vehicle_with(base, per_scenario[s.name]["optimum"], job.search.damper_model) for s in obj_sc]
+    # baseline, recommendation and each scenario's optimum: one batch on every scenario
+    final_ev, final_raw = evaluator_json(job, memory)([base, rec_vehicle, *scen_vehicles], searched)
+    evaluations += 2 + len(scen_vehicles)
+    pick = lambda raw, i: [{k: (v[i:i + 1] if isinstance(v, np.ndarray) else v) for k, v in r.items()}  # noqa: E731
+                           for r in raw]
+    base_raw, rec_raw = pick(final_raw, 0), pick(final_raw, 1)
+    base_objs, rec_objs = final_ev.objectives[0], final_ev.objectives[1]
+    base_obj = float(base_objs @ weights / weights.sum())
+    rec_obj = float(rec_objs @ weights / weights.sum())
 
     # scenario metrics at each scenario's own optimum
     scen_out = []
+    metric_keys = ("fz_rms", "fz_dlc", "body_acc_rms", "travel_rms", "travel_peak", "damper_velocity_rms",
+                   "lift_off_fraction", "drift")
     for j, s in enumerate(obj_sc):
-        names = tuple(f"{a}.{p}" for a in searched for p in per_scenario[s.name]["optimum"].get(a, {}))
-        pr = _P(tuple(searched), tuple(job.search.parameters), names, np.zeros(len(names)), np.zeros(len(names)))
-        vx = vehicles_for(base, pr, [[per_scenario[s.name]["optimum"][a][p] for a in searched
-                                      for p in per_scenario[s.name]["optimum"][a]]], job.search.damper_model)[0]
-        sev, sraw = evaluate_vehicles(job, [vx], searched)
-        evaluations += 1
         idx = [k for k, sc in enumerate(job.scenarios) if sc.name == s.name][0]
-        r = sraw[idx]
-        metrics = {m: {w: float(r[m][0, k]) for k, w in enumerate(r["wheels"])}
-                   for m in ("fz_rms", "fz_dlc", "body_acc_rms", "travel_rms", "travel_peak", "damper_velocity_rms",
-                             "lift_off_fraction", "drift") if m in r}
+        r = final_raw[idx]
+        metrics = {m: {w: float(r[m][2 + j, k]) for k, w in enumerate(r["wheels"])} for m in metric_keys if m in r}
         scen_out.append({"name": s.name, "weight": s.weight, "optimum": per_scenario[s.name]["optimum"],
-                         "objective": float(sev.objectives[0, j]), "baseline_objective": float(base_ev.objectives[0, j]),
+                         "objective": float(final_ev.objectives[2 + j, j]),
+                         "baseline_objective": float(base_objs[j]),
                          "metrics": metrics, "intervals": per_scenario[s.name]["intervals"]})
     constraints = {}
     for k, s in enumerate(job.scenarios):
         if s.role != "constraint":
             continue
         r = rec_raw[k]
-        from optimizer.evaluate import _violations
-
         ex, what = _violations(job, s, r, [rec_vehicle])[0]
         entry = {"feasible": bool(ex <= 0), "violated": what}
         if "step_steer" in r:
@@ -313,9 +314,9 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
     artifacts: list[str] = []
     result = {
         "name": job.name, "spec_hash": header["spec_hash"], "version": version, "model": job.model,
-        "method": job.search.method, "evaluations": int(evaluations),
+        "method": job.search.method, "evaluations": int(evaluations), "search": search_info,
         "elapsed_s": round(time.perf_counter() - t_start, 3),
-        "baseline": {"objective": base_obj, "per_scenario": {s.name: float(base_ev.objectives[0, j])
+        "baseline": {"objective": base_obj, "per_scenario": {s.name: float(base_objs[j])
                                                             for j, s in enumerate(obj_sc)}},
         "optimum": optimum, "objective": rec_obj,
         "scenarios": scen_out, "constraints": constraints, "windows": win_out,

@@ -191,9 +191,9 @@ def _scipy(ev: Evaluator, which, options) -> SearchResult:
         z = np.asarray(z)
         return f(full(z.T if z.ndim == 2 else z[None, :]))[0]
 
-    def viol(z):
+    def viol(z):  # vectorised: (1, S)
         z = np.asarray(z)
-        return f(full(z.T if z.ndim == 2 else z[None, :]))[1]
+        return f(full(z.T if z.ndim == 2 else z[None, :]))[1][None, :]
 
     seed = int(options.get("seed", 1))
     res = differential_evolution(
@@ -204,7 +204,7 @@ def _scipy(ev: Evaluator, which, options) -> SearchResult:
     )
     z0 = res.x
     # local polish (bounded, derivative-free: the time-domain objective is not smooth to rounding)
-    loc = minimize(lambda z: float(obj(z)[0]) + 1e3 * float(viol(z)[0]), z0, method="Powell",
+    loc = minimize(lambda z: float(obj(z)[0]) + 1e3 * float(viol(z)[0, 0]), z0, method="Powell",
                    bounds=list(zip(lo, hi)), options={"xtol": 1e-4, "ftol": 1e-7, "maxfev": int(options.get("polish_maxfev", 200))})
     x, fun = ev.best(which)
     ok = x is not None
@@ -220,7 +220,8 @@ def _surrogate(ev: Evaluator, which, options) -> SearchResult:
     active = np.flatnonzero(ev.upper > ev.lower)
     d = active.size
     lo, hi = ev.lower.copy(), ev.upper.copy()
-    n_sample = int(options.get("samples", max(2 * (d + 1) * (d + 2) // 2 + 2, 12)))
+    # at least twice the quadratic's coefficients, as a power of two (Sobol balance)
+    n_sample = int(options.get("samples", 2 ** int(np.ceil(np.log2(max((d + 1) * (d + 2), 8))))))
     rounds = int(options.get("rounds", 3))
     seed = int(options.get("seed", 1))
     centre = None
@@ -245,10 +246,11 @@ def _surrogate(ev: Evaluator, which, options) -> SearchResult:
         c0 = cp.Variable()
         quad = cp.hstack([0.5 * cp.quad_form(Z[i], H) for i in range(Z.shape[0])]) if d else 0
         pred = quad + Z @ g + c0
-        cp.Problem(cp.Minimize(cp.sum_squares(pred - ys))).solve()
+        cp.Problem(cp.Minimize(cp.sum_squares(pred - ys))).solve(solver=cp.CLARABEL)
         zv = cp.Variable(d)
         Hv = (H.value + H.value.T) / 2 + 1e-9 * np.eye(d)
-        cp.Problem(cp.Minimize(0.5 * cp.quad_form(zv, cp.psd_wrap(Hv)) + g.value @ zv), [zv >= -1, zv <= 1]).solve()
+        cp.Problem(cp.Minimize(0.5 * cp.quad_form(zv, cp.psd_wrap(Hv)) + g.value @ zv), [zv >= -1, zv <= 1]).solve(
+            solver=cp.CLARABEL)
         x_star = ev.lower.copy()
         x_star[active] = mid + half * np.clip(zv.value, -1, 1)
         f(x_star[None, :])  # the true evaluation at the surrogate's optimum

@@ -22,7 +22,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from models.dampers import damper_force  # noqa: E402
 from optimizer.plots.dampers import draw_force_velocity  # noqa: E402
 
 __all__ = ["write_result_plots"]

@@ -64,6 +64,7 @@ def test_every_revalving_number_is_the_damper_law_at_that_velocity():
     current = DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)
     v = [0.0125, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3]
     a = axle_revalving("front", current, {**STUDY, "knee": (0.05, 0.05), "c_high": (1500, 1500)}, v)
+    assert a.header["current_damper_model"] == "dual_rate"
     corners = [DualRateDamper(c=c, e_d=e, knee=0.05, c_high=1500) for c in (3000, 4000) for e in (0.2, 0.6)]
     for i, vel in enumerate(v):
         comp = [float(damper_force(s, vel)) for s in corners]
