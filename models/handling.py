@@ -519,3 +519,40 @@ def run_full_car_scenario(vehicles, scenario, keep_traces: bool = False) -> dict
     else:
         res = step_steer(vehicles, spec, keep_traces)
     return {"model": "full", "scenario": spec.kind, "results": res}
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items() if k != "traces"}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj
+
+
+def simulate_metrics(vehicle, scenario, keep_traces: bool = False) -> dict:
+    """The ``damperopt simulate --model full`` document for one vehicle.
+
+    Returns
+    -------
+    dict
+        ``{"model": "full", "scenario": kind, "metrics": {...}}``: per-wheel ride
+        metrics under ``FL, FR, RL, RR``, ``handling`` (spec/scenarios.md keys) and the
+        scenario's own block (``iso7401``, ``pulse``, ``sweep``; ``slid`` on a skidpad);
+        a skidpad with ``direction: both`` has one such block per direction. With
+        ``keep_traces`` the steer scenarios also return ``traces`` (not JSON).
+    """
+    out = run_full_car_scenario(vehicle, scenario, keep_traces=keep_traces)
+    res = out.pop("results")
+    if isinstance(res, dict):
+        metrics = {d: r[0] for d, r in res.items()}
+    else:
+        metrics = res[0]
+    traces = metrics.get("traces") if isinstance(metrics, dict) else None
+    doc = {"model": "full", "scenario": out["scenario"], "metrics": _jsonable(metrics)}
+    if traces is not None:
+        doc["traces"] = traces
+    return doc

@@ -20,7 +20,7 @@ def add_parser(sub) -> None:
                                    "the ride metrics per wheel (front/rear).")
     p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
     p.add_argument("scenario_file", metavar="SCENARIO.yaml")
-    p.add_argument("--model", choices=RIDE_MODELS, default="quarter")
+    p.add_argument("--model", choices=RIDE_MODELS + ("full",), default="quarter")
     p.add_argument("--corner", choices=("front", "rear"), default="front")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
                    help="override a vehicle field, e.g. front.damper.c=3000 (repeatable)")
@@ -32,6 +32,8 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     vehicle = load_vehicle(args.vehicle_file, args.overrides)
     doc = load_document(args.scenario_file)
+    if args.model == "full":
+        return _run_full(args, vehicle, doc)
     out = run_scenario(vehicle, doc, args.model, args.corner, keep_traces=bool(args.out),
                        base_dir=Path(args.scenario_file).resolve().parent)
     res = out.pop("result")
@@ -48,4 +50,41 @@ def run(args: argparse.Namespace) -> int:
             print("sprung mass: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items()))
             continue
         print(f"{wheel}: " + ", ".join(f"{k} {v:.4g}" for k, v in m.items() if isinstance(v, float)))
+    return 0
+
+
+def _run_full(args, vehicle, doc) -> int:
+    """``--model full``: the full-car scenarios of models.handling (issue 5)."""
+    from models.handling import simulate_metrics
+    from roads.errors import InputError
+
+    out = simulate_metrics(vehicle, doc, keep_traces=bool(args.out))
+    traces = out.pop("traces", None)
+    if args.out:
+        if traces is None:
+            raise InputError("--out: the full car keeps traces for the steer scenarios (step_steer, ramp_steer, "
+                             "pulse_steer, sine_sweep) only", field="--out")
+        names = sorted(k for k in traces if k != "t")
+        data = np.column_stack([traces["t"]] + [traces[k] for k in names])
+        np.savetxt(args.out, data, delimiter=",", header=",".join(["t_s"] + names), comments="", fmt="%.9g")
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"full car, {out['scenario']}")
+    blocks = out["metrics"]
+    blocks = blocks if "handling" not in blocks else {"": blocks}
+    for label, m in blocks.items():
+        if label:
+            print(f"[{label}]")
+        for wheel in ("FL", "FR", "RL", "RR"):
+            print(f"{wheel}: " + ", ".join(f"{k} {v:.4g}" for k, v in m[wheel].items() if isinstance(v, float)))
+        print("handling: " + ", ".join(f"{k} {v:.4g}" for k, v in m["handling"].items() if isinstance(v, float)))
+        if "iso7401" in m:
+            for key in ("yaw_rate", "lateral_acceleration"):
+                r = m["iso7401"][key]
+                print(f"{key}: " + ", ".join(f"{k} {r[k]:.4g}" for k in ("steady_state", "response_time",
+                                                                          "overshoot", "settling_time")
+                                              if isinstance(r.get(k), float)) + f", passes {r['passes']}")
+        if "slid" in m:
+            print(f"slid: {m['slid']}" + (f" ({m['slid_reason']})" if m["slid"] else ""))
     return 0
