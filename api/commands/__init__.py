@@ -4,5 +4,6 @@ from api.commands import road
 from api.commands import damper
 from api.commands import analyse, simulate
 from api.commands import optimise, export
+from api.commands import serve, worker, nightly
 
-COMMAND_MODULES: list = [road, damper, analyse, simulate, optimise, export]
+COMMAND_MODULES: list = [road, damper, analyse, simulate, optimise, export, serve, worker, nightly]

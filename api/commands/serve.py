@@ -1,0 +1,45 @@
+"""``damperopt serve``: the HTTP API with its own worker supervisor (one command, the whole service)."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("serve", help="run the HTTP API and its worker supervisor",
+                       description="Serve the HTTP API (spec/interfaces.md) and run DAMPEROPT_WORKERS job slots in "
+                                   "the same service; more machines can join with 'damperopt worker' on the same "
+                                   "database. Configuration: DAMPEROPT_* variables (docs/service.md); flags win.")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    p.add_argument("--database", metavar="URL", help="job store URL (sqlite:///PATH or postgresql+psycopg://...)")
+    p.add_argument("--workers", type=int, metavar="N", help="job slots in this process (0: API only)")
+    p.add_argument("--results", metavar="DIR", type=Path, help="results folder (DAMPEROPT_RESULTS_DIR)")
+    p.add_argument("--log-level", default="info", choices=("debug", "info", "warning", "error"))
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from api.app import create_app
+    from api.settings import load_settings
+    from api.store import JobStore
+    from api.worker import Supervisor
+
+    logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)
+    store = JobStore(settings.database)
+    app = create_app(settings, store)
+    supervisor = Supervisor(store, settings).start() if settings.workers > 0 else None
+    server = uvicorn.Server(uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level,
+                                           access_log=args.log_level == "debug", timeout_graceful_shutdown=10))
+    try:
+        server.run()
+    finally:
+        if supervisor is not None:
+            supervisor.stop()
+        store.dispose()
+    return 0

@@ -1,0 +1,108 @@
+"""One attempt of one job, in its own process: ``python -m api.job_child``.
+
+Started by :class:`api.worker.Supervisor` as the leader of a new process group, so
+that a cancel or a deadline kills it and everything it started (joblib workers) with
+one ``killpg``. It talks to its supervisor with JSON lines on its original standard
+output; anything else printed goes to its log (standard error). It watches its parent
+and kills its own process group if the parent dies, so a ``kill -9`` of a worker
+leaves no simulation running.
+
+Messages: ``{"progress": [done, total, message]}``, then exactly one of
+``{"ok": {"evaluations": n}}`` or ``{"error": {"code": ..., "message": ...}}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+
+def _watch_parent(ppid: int, interval: float = 0.25) -> None:
+    def loop():
+        while True:
+            time.sleep(interval)
+            if os.getppid() != ppid:
+                try:
+                    os.killpg(os.getpgid(0), signal.SIGKILL)
+                finally:
+                    os._exit(137)
+
+    threading.Thread(target=loop, name="parent-watch", daemon=True).start()
+
+
+def _runner(module: str):
+    mod = importlib.import_module(module)
+    run = getattr(mod, "run_job", None)
+    if run is None:  # the optimiser keeps run_job in optimizer.run
+        run = importlib.import_module("optimizer.run").run_job
+    return mod, run
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m api.job_child")
+    ap.add_argument("--job-id", required=True)
+    ap.add_argument("--attempt", type=int, required=True)
+    ap.add_argument("--spec", required=True, type=Path)
+    ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--module", default="optimizer.jobs")
+    ap.add_argument("--n-jobs", type=int, default=1)
+    ap.add_argument("--backend", default="loky")
+    ap.add_argument("--scheduler", default=None)
+    args = ap.parse_args(argv)
+
+    proto = os.fdopen(os.dup(1), "w", buffering=1, encoding="utf-8")
+    os.dup2(2, 1)  # stray prints (ours, libraries', C code's) go to the log, not the protocol
+    _watch_parent(os.getppid())
+    lock = threading.Lock()
+
+    def send(msg: dict) -> None:
+        with lock:
+            proto.write(json.dumps(msg, allow_nan=False) + "\n")
+            proto.flush()
+
+    last = [0.0]
+
+    def progress(done: int, total: int, message: str = "") -> None:
+        now = time.monotonic()
+        if done < total and now - last[0] < 0.2:
+            return
+        last[0] = now
+        send({"progress": [int(done), int(total), str(message)[:200]]})
+
+    from api.jobspec import finite, fsync_tree, write_json_atomic
+    from roads.errors import InputError
+
+    try:
+        mod, run = _runner(args.module)
+        data = json.loads(args.spec.read_text(encoding="utf-8"))
+        job = mod.parse_job(data)
+        kwargs = {"n_jobs": args.n_jobs, "backend": args.backend}
+        if args.scheduler:
+            kwargs["scheduler"] = args.scheduler
+        args.out.mkdir(parents=True, exist_ok=True)
+        result = run(job, args.out, progress=progress, **kwargs)
+        # the stored result is strict JSON whatever the runner wrote
+        write_json_atomic(args.out / "result.json", finite(result))
+        fsync_tree(args.out)
+        send({"ok": {"evaluations": result.get("evaluations") if isinstance(result, dict) else None}})
+        return 0
+    except InputError as exc:
+        send({"error": {"code": "invalid_job", "message": str(exc)}})
+        return 3
+    except Exception as exc:  # noqa: BLE001 - reported to the supervisor, traceback to the log
+        traceback.print_exc()
+        code = "job_failed" if type(exc).__name__ == "JobFailed" else "error"
+        send({"error": {"code": code, "message": f"{type(exc).__name__}: {exc}"}})
+        return 4
+
+
+if __name__ == "__main__":  # pragma: no cover - run as a process
+    sys.exit(main())

@@ -1,0 +1,298 @@
+"""The worker supervisor: claims jobs, runs each attempt in its own process, keeps leases.
+
+One :class:`Supervisor` has ``slots`` threads; each claims a queued job (a lease of
+``lease_s``), starts ``python -m api.job_child`` as the leader of a new process group,
+and then, every ``heartbeat_s``:
+
+* renews the lease and writes the latest progress, fenced by the attempt number: if
+  the store no longer recognises the attempt (the lease expired and the job moved on),
+  the child is killed and nothing it produced is used;
+* kills the child's process group at once if the job became ``cancelling`` (then
+  ``cancelled``), or if the attempt has run longer than ``job_timeout_s`` (then
+  ``failed`` with ``error.code = "timeout"``).
+
+The child writes into ``results/jobs/<id>/.tmp-attempt-<n>-*``; on success the
+supervisor renames that folder to ``results/jobs/<id>/attempt-<n>`` (atomic, fsynced)
+and only then asks the store to mark the job ``succeeded``, which it accepts only from
+the current attempt. A stale worker's folder is never the one a job points to.
+
+If the child dies without a verdict (killed, crashed), the job is released at once:
+back to ``queued`` while attempts remain, else ``failed`` with ``worker_lost``. If the
+whole worker dies, its leases expire and the reaper of any live supervisor does the
+same. A housekeeping thread beats the worker registry (``GET /v1/health`` counts live
+slots) and runs the reaper.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from api.jobspec import JOB_MODULE, fsync_dir
+from api.settings import Settings
+from api.store import JobRecord, JobStatus, JobStore, new_worker_id
+
+log = logging.getLogger("damperopt.worker")
+
+
+@dataclass
+class _Attempt:
+    job: JobRecord
+    proc: subprocess.Popen
+    tmp: Path
+    progress: tuple[int, int, str] | None = None
+    progress_dirty: bool = False
+    verdict: dict | None = None
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+def kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL the child's whole process group and reap the child."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    try:
+        proc.kill()
+    except ProcessLookupError:
+        pass
+    proc.wait()
+
+
+class Supervisor:
+    """Run queued jobs from ``store`` in child processes.
+
+    Parameters
+    ----------
+    store : JobStore
+    settings : Settings
+        ``results_dir``, ``lease_s``, ``heartbeat_s``, ``poll_s``, ``job_timeout_s``,
+        ``backend``, ``scheduler``, ``job_n_jobs``.
+    slots : int, optional
+        Jobs run at once (default ``settings.workers``).
+    job_module : str
+        Module with the job contract (``parse_job``, ``run_job``); tests of this
+        machinery may pass a stand-in.
+    env : mapping, optional
+        Environment of the child processes (default: this process's).
+    """
+
+    def __init__(self, store: JobStore, settings: Settings, slots: int | None = None,
+                 job_module: str = JOB_MODULE, env: dict | None = None):
+        self.store = store
+        self.settings = settings
+        self.slots = settings.workers if slots is None else slots
+        self.job_module = job_module
+        self.env = dict(os.environ if env is None else env)
+        self.worker_id = new_worker_id()
+        self.results_dir = Path(settings.results_dir).resolve()
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._active: dict[int, _Attempt] = {}
+
+    # -- lifecycle ---------------------------------------------------------------------
+    def start(self) -> "Supervisor":
+        self.results_dir.mkdir(parents=True, exist_ok=True)
+        self._safe(self.store.worker_heartbeat, self.worker_id, self.slots)
+        for i in range(self.slots):
+            t = threading.Thread(target=self._slot, args=(i,), name=f"damperopt-slot-{i}", daemon=True)
+            t.start()
+            self._threads.append(t)
+        t = threading.Thread(target=self._housekeeping, name="damperopt-housekeeping", daemon=True)
+        t.start()
+        self._threads.append(t)
+        log.info("worker %s: %d slot(s) on %s", self.worker_id, self.slots, self.store.url.split("@")[-1])
+        return self
+
+    def stop(self, timeout: float = 30.0) -> None:
+        """Stop claiming, kill running children, give their jobs back (not counted as attempts)."""
+        self._stop.set()
+        for t in self._threads:
+            t.join(timeout)
+        self._safe(self.store.worker_gone, self.worker_id)
+
+    def run_forever(self) -> None:
+        """``damperopt worker``: run until SIGINT or SIGTERM."""
+        done = threading.Event()
+
+        def handler(signum, _frame):
+            done.set()
+
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, handler)
+        self.start()
+        while not done.wait(0.5):
+            pass
+        self.stop()
+
+    def active_pids(self) -> list[int]:
+        return [a.proc.pid for a in list(self._active.values())]
+
+    # -- loops ---------------------------------------------------------------------
+    def _safe(self, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except Exception:  # noqa: BLE001 - a database hiccup must not kill the loop
+            log.exception("worker %s: %s failed", self.worker_id, getattr(fn, "__name__", fn))
+            return None
+
+    def _housekeeping(self) -> None:
+        period = max(0.2, min(self.settings.lease_s / 4, 5.0))
+        while not self._stop.is_set():
+            self._safe(self.store.worker_heartbeat, self.worker_id, self.slots)
+            for job in self._safe(self.store.reap) or []:
+                log.warning("job %s: lease expired -> %s", job.id, job.status.value)
+            self._stop.wait(period)
+
+    def _slot(self, index: int) -> None:
+        while not self._stop.is_set():
+            job = self._safe(self.store.claim, self.worker_id, self.settings.lease_s)
+            if job is None:
+                self._stop.wait(self.settings.poll_s)
+                continue
+            try:
+                self._run_attempt(index, job)
+            except Exception:  # noqa: BLE001
+                log.exception("job %s: supervisor error", job.id)
+                self._safe(self.store.release, job.id, job.attempt, self.worker_id, "supervisor error")
+            finally:
+                self._active.pop(index, None)
+
+    # -- one attempt -------------------------------------------------------------------
+    def _start_child(self, job: JobRecord, job_dir: Path) -> _Attempt:
+        n = job.attempt
+        tmp = job_dir / f".tmp-attempt-{n}-{uuid.uuid4().hex[:8]}"
+        tmp.mkdir(parents=True)
+        spec = job_dir / f".spec-attempt-{n}.json"
+        spec.write_text(job.spec, encoding="utf-8")
+        s = self.settings
+        cmd = [sys.executable, "-m", "api.job_child", "--job-id", job.id, "--attempt", str(n),
+               "--spec", str(spec), "--out", str(tmp), "--module", self.job_module,
+               "--n-jobs", str(s.job_n_jobs), "--backend", s.backend]
+        if s.scheduler:
+            cmd += ["--scheduler", s.scheduler]
+        with open(job_dir / f"attempt-{n}.log", "ab") as logf:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=logf,
+                                    start_new_session=True, env=self.env, close_fds=True)
+        return _Attempt(job=job, proc=proc, tmp=tmp)
+
+    @staticmethod
+    def _read(att: _Attempt) -> None:
+        assert att.proc.stdout is not None
+        for raw in att.proc.stdout:
+            try:
+                msg = json.loads(raw)
+            except ValueError:
+                continue
+            with att.lock:
+                if "progress" in msg:
+                    d, t, m = msg["progress"]
+                    att.progress, att.progress_dirty = (int(d), int(t), str(m)), True
+                elif "ok" in msg or "error" in msg:
+                    att.verdict = msg
+
+    def _run_attempt(self, index: int, job: JobRecord) -> None:
+        s, st, wid = self.settings, self.store, self.worker_id
+        job_dir = self.results_dir / "jobs" / job.id
+        job_dir.mkdir(parents=True, exist_ok=True)
+        att = self._start_child(job, job_dir)
+        self._active[index] = att
+        reader = threading.Thread(target=self._read, args=(att,), daemon=True)
+        reader.start()
+        deadline = time.monotonic() + s.job_timeout_s
+        next_beat = 0.0
+        log.info("job %s attempt %d: pid %d", job.id, job.attempt, att.proc.pid)
+        try:
+            while att.proc.poll() is None:
+                now = time.monotonic()
+                if self._stop.is_set():
+                    kill_group(att.proc)
+                    st.release(job.id, job.attempt, wid, "worker shut down", count_attempt=False)
+                    return
+                if now >= deadline:
+                    kill_group(att.proc)
+                    st.fail(job.id, job.attempt, wid, "timeout",
+                            f"attempt {job.attempt} ran longer than DAMPEROPT_JOB_TIMEOUT_S = {s.job_timeout_s:g} s "
+                            "and was stopped")
+                    return
+                if now >= next_beat:
+                    next_beat = now + s.heartbeat_s
+                    with att.lock:
+                        prog = att.progress if att.progress_dirty else None
+                        att.progress_dirty = False
+                    try:
+                        status = st.heartbeat(job.id, job.attempt, wid, s.lease_s, prog)
+                    except Exception:  # noqa: BLE001 - keep running; the lease covers short outages
+                        log.exception("job %s: heartbeat failed", job.id)
+                        status = JobStatus.RUNNING
+                    if status is None:
+                        log.warning("job %s attempt %d: lease lost; stopping the attempt", job.id, job.attempt)
+                        kill_group(att.proc)
+                        return
+                    if status is JobStatus.CANCELLING:
+                        kill_group(att.proc)
+                        st.mark_cancelled(job.id, job.attempt, wid)
+                        return
+                self._stop.wait(0.05)
+            reader.join(5)
+            rc = att.proc.returncode
+            verdict = att.verdict or {}
+            if rc == 0 and "ok" in verdict:
+                self._finish(job, att, job_dir)
+            elif "error" in verdict:
+                err = verdict["error"]
+                st.fail(job.id, job.attempt, wid, str(err.get("code", "error")), str(err.get("message", "")))
+            else:
+                how = f"signal {-rc}" if rc is not None and rc < 0 else f"status {rc}"
+                st.release(job.id, job.attempt, wid, f"job process {att.proc.pid} exited with {how} before finishing")
+        finally:
+            if att.proc.poll() is None:
+                kill_group(att.proc)
+            if att.proc.stdout is not None:
+                att.proc.stdout.close()
+            shutil.rmtree(att.tmp, ignore_errors=True)
+            (job_dir / f".spec-attempt-{job.attempt}.json").unlink(missing_ok=True)
+
+    def _finish(self, job: JobRecord, att: _Attempt, job_dir: Path) -> None:
+        final = job_dir / f"attempt-{job.attempt}"
+        stale = "completion not accepted (stale): attempt %d is no longer the job's current attempt"
+        if self.store.heartbeat(job.id, job.attempt, self.worker_id, self.settings.lease_s) is None:
+            log.warning("job %s: " + stale, job.id, job.attempt)
+            return
+        if final.exists():  # only a crashed earlier run of this very attempt can leave one
+            shutil.rmtree(final)
+        try:
+            os.rename(att.tmp, final)
+        except FileNotFoundError:  # a newer attempt finished and cleared what this one left
+            log.warning("job %s: " + stale, job.id, job.attempt)
+            return
+        fsync_dir(job_dir)
+        rel = final.relative_to(self.results_dir).as_posix()
+        done = self.store.complete(job.id, job.attempt, self.worker_id, rel)
+        if done is None or done.status is not JobStatus.SUCCEEDED:
+            # a newer attempt owns the job (or it was cancelled): this result is never used
+            if done is None:
+                log.warning("job %s: " + stale, job.id, job.attempt)
+            else:
+                log.info("job %s attempt %d: %s before its result was accepted", job.id, job.attempt,
+                         done.status.value)
+            shutil.rmtree(final, ignore_errors=True)
+            return
+        # what earlier (dead or stale) attempts left behind is never used: remove it
+        for other in job_dir.iterdir():
+            if other.name == final.name or other.name.endswith(".log"):
+                continue
+            if other.is_dir():
+                shutil.rmtree(other, ignore_errors=True)
+            elif other.name.startswith(".spec-attempt-"):
+                other.unlink(missing_ok=True)
