@@ -1,0 +1,53 @@
+"""A stand-in for the optimiser's job contract, for tests of the worker machinery only.
+
+Loaded by name in the worker's child process (``--module standin_jobs``). Not a test
+module. A document ``{"name": ..., "mode": ok|nan|error|invalid|sleep, "seconds": s}``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from pathlib import Path
+
+from roads.errors import InputError
+
+
+class Job(dict):
+    @property
+    def name(self) -> str:
+        return self["name"]
+
+
+def parse_job(data, base_dir=None):
+    if not isinstance(data, dict) or "name" not in data:
+        raise InputError("name: required field is missing", field="name")
+    return Job(data)
+
+
+def spec_hash(job) -> str:
+    return hashlib.sha256(json.dumps(job, sort_keys=True).encode()).hexdigest()
+
+
+def count_evaluations(job) -> int:
+    return 4
+
+
+def run_job(job, out_dir, progress=None, n_jobs=1, backend="loky", scheduler=None):
+    mode = job.get("mode", "ok")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for i in range(4):
+        if progress:
+            progress(i, 4, f"step {i}")
+        time.sleep(float(job.get("seconds", 0.05)))
+    if mode == "error":
+        raise RuntimeError("the model diverged")
+    if mode == "invalid":
+        raise InputError("scenarios.0.speed = -1: must be > 0", field="scenarios.0.speed")
+    result = {"name": job.name, "spec_hash": spec_hash(job), "evaluations": 4,
+              "objective": float("nan") if mode == "nan" else 0.5, "windows": {"front": {"c": [1.0, float("inf")]}},
+              "artifacts": [], "backend": backend}
+    (out / "result.json").write_text(json.dumps(result))  # a careless runner: NaN and Infinity in the file
+    return result
