@@ -13,10 +13,12 @@ from fastapi import Depends, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import Match
 
 from api.deps import require_token
 from api.routes import analyse, health, jobs
-from api.schemas import AnalyseRequest, job_create_schema
+from api.schemas import AnalyseRequest, ErrorOut, job_create_schema
 from api.settings import Settings, load_settings
 from api.store import JobStore, TransitionError
 from roads.errors import InputError
@@ -65,9 +67,25 @@ def create_app(settings: Settings | None = None, store: JobStore | None = None) 
     async def _transition_error(_request: Request, exc: TransitionError):
         return JSONResponse(status_code=409, content={"detail": str(exc)})
 
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(request: Request, exc: StarletteHTTPException):
+        headers = dict(exc.headers or {})
+        if exc.status_code == 405:  # name the allowed methods (RFC 9110)
+            scope = {"type": "http", "path": request.url.path, "method": "", "root_path": ""}
+            allowed: set[str] = set()
+            for route in app.router.routes:
+                methods = getattr(route, "methods", None)
+                if methods and route.matches(scope)[0] is not Match.NONE:
+                    allowed |= methods
+            headers["Allow"] = ", ".join(sorted(allowed))
+        return JSONResponse(status_code=exc.status_code, content={"detail": exc.detail}, headers=headers)
+
     auth = [Depends(require_token)]
-    app.include_router(jobs.router, dependencies=auth)
-    app.include_router(analyse.router, dependencies=auth)
+    errors = {422: {"model": ErrorOut, "description": "invalid input; the message names the field"}}
+    if settings.token() is not None:
+        errors[401] = {"model": ErrorOut, "description": "missing or wrong bearer token"}
+    app.include_router(jobs.router, dependencies=auth, responses=errors)
+    app.include_router(analyse.router, dependencies=auth, responses=errors)
     app.include_router(health.router)
 
     def openapi():
