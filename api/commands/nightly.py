@@ -113,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
     from api.settings import load_settings
     from roads.spec import load_document
 
+    settings = load_settings(backend=args.backend, scheduler=args.scheduler)
     jobs_dir: Path = args.jobs_dir
     if not jobs_dir.is_dir():
         raise InputError(f"JOBS_DIR = {str(jobs_dir)!r}: not a folder; give the folder of job files", field="JOBS_DIR")
@@ -122,7 +123,6 @@ def run(args: argparse.Namespace) -> int:
     date = args.date or dt.date.today().isoformat()
     if not DATE_RE.fullmatch(date):
         raise InputError(f"--date = {date!r}: must be YYYY-MM-DD", field="--date")
-    settings = load_settings(backend=args.backend, scheduler=args.scheduler)
     results: Path = args.results
     day_dir = results / date
     day_dir.mkdir(parents=True, exist_ok=True)
