@@ -1,0 +1,164 @@
+"""Service load benchmark: poll latency while a CPU-heavy job runs, and submissions per second.
+
+Starts ``damperopt serve`` on 127.0.0.1 (a free port, a SQLite store in a temporary
+folder, one job slot), then:
+
+1. baseline: 50 concurrent pollers on ``GET /v1/jobs/{id}`` of a queued job with no job
+   running, for a fixed number of requests each;
+2. the same 50 pollers while a CPU-heavy quarter-car job (the example job) runs in the
+   worker's child process;
+3. ``POST /v1/jobs`` from 8 concurrent clients, 200 submissions (a server with no job
+   slots, so they stay queued).
+
+Prints p50/p99 latency of both polling runs, their ratio, and submissions/s. Every
+request goes to 127.0.0.1; every loop is bounded in count and time.
+
+    python benchmarks/bench_service.py [--pollers 50] [--requests 40]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def job_doc(name: str, heavy: bool) -> dict:
+    doc = yaml.safe_load((ROOT / "examples" / "quarter_car_job.yaml").read_text())
+    doc["vehicle"] = yaml.safe_load((ROOT / "examples" / doc.pop("vehicle_file")).read_text())
+    doc["name"] = name
+    if not heavy:
+        doc["search"]["grid"] = {"c": 3}
+    return doc
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_server(tmp: Path, workers: int) -> tuple[subprocess.Popen, str]:
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("DAMPEROPT_")}
+    env.update(DAMPEROPT_RESULTS_DIR=str(tmp / f"results-{workers}"), DAMPEROPT_POLL_S="0.1")
+    p = subprocess.Popen([sys.executable, "-m", "api.cli", "serve", "--port", str(port), "--workers", str(workers),
+                          "--log-level", "warning"], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    end = time.monotonic() + 60
+    while time.monotonic() < end:
+        try:
+            if httpx.get(url + "/v1/health", timeout=1).status_code == 200:
+                return p, url
+        except httpx.HTTPError:
+            time.sleep(0.1)
+    p.kill()
+    raise SystemExit("server did not start")
+
+
+def poll(url: str, job_id: str, pollers: int, requests: int, deadline_s: float = 120) -> np.ndarray:
+    lat: list[float] = []
+    lock = threading.Lock()
+    end = time.monotonic() + deadline_s
+
+    def one():
+        with httpx.Client(base_url=url, timeout=30) as c:
+            mine = []
+            for _ in range(requests):
+                if time.monotonic() > end:
+                    break
+                t0 = time.perf_counter()
+                r = c.get(f"/v1/jobs/{job_id}")
+                mine.append(time.perf_counter() - t0)
+                assert r.status_code == 200
+            with lock:
+                lat.extend(mine)
+
+    threads = [threading.Thread(target=one) for _ in range(pollers)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return np.array(lat) * 1e3
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pollers", type=int, default=50)
+    ap.add_argument("--requests", type=int, default=40, help="requests per poller")
+    ap.add_argument("--submissions", type=int, default=200)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix="damperopt-bench-") as d:
+        tmp = Path(d)
+        srv, url = start_server(tmp, workers=1)
+        try:
+            with httpx.Client(base_url=url, timeout=30) as c:
+                # warm-up (first request imports the optimiser)
+                c.post("/v1/jobs", json=job_doc("warm", heavy=False))
+                while c.get("/v1/jobs?status=queued").json()["jobs"] or c.get("/v1/jobs?status=running").json()["jobs"]:
+                    time.sleep(0.2)
+                idle_job = c.post("/v1/jobs", json=job_doc("idle", heavy=False)).json()["id"]
+                c.post(f"/v1/jobs/{idle_job}/cancel")  # a finished record, no job running
+            base = poll(url, idle_job, args.pollers, args.requests)
+            with httpx.Client(base_url=url, timeout=30) as c:
+                heavy = c.post("/v1/jobs", json=job_doc("heavy", heavy=True)).json()["id"]
+                end = time.monotonic() + 60
+                while c.get(f"/v1/jobs/{heavy}").json()["progress"]["done"] == 0 and time.monotonic() < end:
+                    time.sleep(0.1)
+            busy = poll(url, heavy, args.pollers, args.requests)
+            with httpx.Client(base_url=url, timeout=30) as c:
+                status = c.get(f"/v1/jobs/{heavy}").json()["status"]
+                c.post(f"/v1/jobs/{heavy}/cancel")
+        finally:
+            srv.send_signal(signal.SIGTERM)
+            srv.wait(30)
+        srv, url = start_server(tmp, workers=0)
+        try:
+            doc = job_doc("sub", heavy=False)
+            n_clients = 8
+            per = args.submissions // n_clients
+            t0 = time.perf_counter()
+
+            def submit():
+                with httpx.Client(base_url=url, timeout=30) as c:
+                    for _ in range(per):
+                        assert c.post("/v1/jobs", json=doc).status_code == 202
+
+            ts = [threading.Thread(target=submit) for _ in range(n_clients)]
+            for t in ts:
+                t.start()
+            for t in ts:
+                t.join()
+            rate = per * n_clients / (time.perf_counter() - t0)
+        finally:
+            srv.send_signal(signal.SIGTERM)
+            srv.wait(30)
+
+    def pct(a, q):
+        return float(np.percentile(a, q))
+
+    print(f"GET /v1/jobs/{{id}}, {args.pollers} concurrent pollers x {args.requests} requests")
+    print(f"  idle server      : p50 {pct(base, 50):7.1f} ms   p99 {pct(base, 99):7.1f} ms   ({base.size} requests)")
+    print(f"  CPU-heavy job on : p50 {pct(busy, 50):7.1f} ms   p99 {pct(busy, 99):7.1f} ms   ({busy.size} requests; "
+          f"job {status} while polling)")
+    print(f"  ratio busy/idle  : p50 {pct(busy, 50) / pct(base, 50):.2f}x   p99 {pct(busy, 99) / pct(base, 99):.2f}x")
+    print(f"POST /v1/jobs: {rate:.0f} submissions/s ({n_clients} clients, {per * n_clients} jobs, SQLite, "
+          "synchronous=FULL)")
+
+
+if __name__ == "__main__":
+    main()
