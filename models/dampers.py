@@ -609,7 +609,21 @@ class DamperBatch:
 
     def force(self, v) -> np.ndarray:
         """Damper force [N] at damper velocities ``v`` [m/s], shape (batch,) or (batch, n)."""
-        return self._evaluate(v)[0]
+        if self.is_table.any() or np.any(self.progressivity != 1.0):
+            return self._evaluate(v)[0]
+        # fast path for piecewise-linear laws (the common case): no powers, no rates
+        v, shape = self._prep(v)
+        p = np.maximum(v, 0.0)
+        r = np.maximum(-v, 0.0)
+        mc = np.minimum(p, self._p("knee_compression", shape))
+        mr = np.minimum(r, self._p("knee_rebound", shape))
+        force = (self._p("low_speed_compression", shape) * mc + self._p("high_speed_compression", shape) * (p - mc)
+                 - self._p("low_speed_rebound", shape) * mr - self._p("high_speed_rebound", shape) * (r - mr))
+        if np.any(self.friction != 0):
+            force = force + self._p("friction", shape) * np.tanh(v / self._p("friction_velocity", shape))
+        if np.any(self.gas_force != 0):
+            force = force + self._p("gas_force", shape)
+        return force
 
     def rate(self, v) -> np.ndarray:
         """Damping rate dF/dv [N s/m] at ``v`` [m/s], same shape as ``v``.

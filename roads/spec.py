@@ -104,8 +104,11 @@ def format_validation_error(
             lines.append(f"{path}: unknown key{allowed}")
         elif err["type"] == "missing":
             lines.append(f"{path}: required field is missing")
-        elif err["type"] == "value_error" and re.match(r"^[A-Za-z_][\w.]* = ", msg):
-            # a model-level check whose message starts with its own field name
+        elif err["type"] == "value_error" and re.match(r"^[A-Za-z_][\w.]*( = |: )", msg):
+            # a check whose message starts with its own field name: a field validator
+            # (the location already ends in that name) or a model-level check
+            if loc and msg.startswith(f"{loc[-1]} = "):
+                path = path[: -len(str(loc[-1]))].rstrip(".")
             lines.append(f"{path}.{msg}" if path else msg)
         else:
             value = err.get("input")
