@@ -126,7 +126,8 @@ def vehicles_for(base: Vehicle, problem: Problem, X, damper_model: str) -> list[
     return [vehicle_with(base, problem.split(x), damper_model) for x in np.atleast_2d(X)]
 
 
-def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job, axles: Sequence[str]) -> dict:
+def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job, axles: Sequence[str],
+                   traces: bool = False) -> dict:
     """Simulate one scenario for a batch of vehicles.
 
     Returns
@@ -152,9 +153,43 @@ def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job,
         out = {k: v[:, cols] for k, v in m.items() if isinstance(v, np.ndarray) and v.ndim >= 2}
         out["wheels"] = tuple(axles)
         return out
-    from models.handling import run_full_car_batch  # the full-car scenario runner
+    return _full_car_batch(vehicles, data, axles, traces)
 
-    return run_full_car_batch(vehicles, data, axles)
+
+_RIDE_KEYS = ("fz_rms", "fz_dlc", "fz_mean", "lift_off_fraction", "body_acc_rms", "travel_rms", "travel_peak",
+              "damper_velocity_rms", "drift")
+
+
+def _full_car_batch(vehicles, data: dict, axles, traces: bool) -> dict:
+    """Full-car scenario results in the batch-array form of :func:`scenario_batch`.
+
+    A skidpad with ``direction: both`` counts as one scenario: its per-wheel metrics
+    are the mean of the two directions (the wheels keep their names, so the outer
+    wheel of one direction is the inner of the other). A run in which the car slid
+    is flagged in ``slid``.
+    """
+    from models.handling import run_full_car_scenario
+
+    out = run_full_car_scenario(vehicles, data, keep_traces=traces)["results"]
+    runs = list(out.values()) if isinstance(out, dict) else [out]
+    wheels = tuple(w for a in axles for w in (("FL", "FR") if a == "front" else ("RL", "RR")))
+    res: dict = {"wheels": wheels}
+    for key in _RIDE_KEYS:
+        res[key] = np.mean([[[m[w][key] for w in wheels] for m in run] for run in runs], axis=0)
+    res["damper_velocity_histogram"] = np.mean(
+        [[[m[w]["damper_velocity_histogram"]["fraction"] for w in wheels] for m in run] for run in runs], axis=0)
+    res["slid"] = np.array([any(bool(run[i].get("slid", False)) for run in runs) for i in range(len(vehicles))])
+    first = runs[0]
+    if "iso7401" in first[0]:
+        res["step_steer"] = {
+            resp: {k: np.array([m["iso7401"][resp][k] for m in first], float)
+                   for k in ("overshoot", "response_time", "settling_time", "steady_state")}
+            for resp in ("yaw_rate", "lateral_acceleration")}
+        if traces and "traces" in first[0]:
+            res["traces"] = {"time": first[0]["traces"]["t"],
+                             "yaw_rate": np.array([m["traces"]["yaw_rate"] for m in first]),
+                             "lateral_acceleration": np.array([m["traces"]["lateral_acceleration"] for m in first])}
+    return res
 
 
 def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[Vehicle]) -> list[tuple[float, str]]:
@@ -182,8 +217,12 @@ def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[V
     if cons.lift_off_fraction is not None and "lift_off_fraction" in res:
         lim = cons.lift_off_fraction
         add((res["lift_off_fraction"].max(axis=1) - lim) / max(lim, 1e-3), f"{scenario.name}: lift_off_fraction")
-    if scenario.kind == "step_steer" and cons.step_steer is not None and "step_steer" in res:
-        lim = cons.step_steer
+    if "slid" in res:
+        add(res["slid"].astype(float), f"{scenario.name}: the car slid (the tyres cannot hold the circle)")
+    if scenario.kind == "step_steer" and scenario.role == "constraint" and "step_steer" in res:
+        from optimizer.jobs import StepSteerLimits
+
+        lim = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
         ss = res["step_steer"]
         for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
             for metric in ("overshoot", "response_time", "settling_time"):
@@ -192,8 +231,10 @@ def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[V
     return list(zip(excess, what))
 
 
-def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str]) -> tuple[Evaluation, list]:
-    """Objectives and violations of a batch of vehicles, and each scenario's raw batch results."""
+def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str],
+                      traces: bool = False) -> tuple[Evaluation, list]:
+    """Objectives and violations of a batch of vehicles, and each scenario's raw batch results
+    (with time histories of the steer scenarios when ``traces``)."""
     obj_cols = []
     n = len(vehicles)
     violation = np.zeros(n)
@@ -202,7 +243,7 @@ def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str
     raw = []
     metric = job.objective.metric
     for sc in job.scenarios:
-        res = scenario_batch(vehicles, sc, job, axles)
+        res = scenario_batch(vehicles, sc, job, axles, traces)
         raw.append(res)
         if sc.role == "objective":
             obj_cols.append(res[metric].mean(axis=1))
@@ -213,7 +254,7 @@ def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str
     return Evaluation(np.stack(obj_cols, axis=1), violation, by), raw
 
 
-def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple) -> tuple[Evaluation, list]:
+def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple, traces: bool = False) -> tuple[Evaluation, list]:
     """:func:`evaluate_vehicles` on JSON arguments: the form joblib ships to workers and caches on."""
     import json as _json
 
@@ -221,7 +262,7 @@ def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple) -> tuple[Ev
 
     job = Job.model_validate_json(job_json)
     vehicles = [parse_vehicle(_json.loads(v)) for v in vehicles_json]
-    return evaluate_vehicles(job, vehicles, axles)
+    return evaluate_vehicles(job, vehicles, axles, traces)
 
 
 def evaluator_json(job: Job, memory=None):
@@ -229,8 +270,8 @@ def evaluator_json(job: Job, memory=None):
     job_json = job.model_dump_json()
     fn = memory.cache(evaluate_json) if memory is not None else evaluate_json
 
-    def f(vehicles, axles):
-        return fn(job_json, tuple(v.model_dump_json(exclude_none=True) for v in vehicles), tuple(axles))
+    def f(vehicles, axles, traces=False):
+        return fn(job_json, tuple(v.model_dump_json(exclude_none=True) for v in vehicles), tuple(axles), traces)
 
     return f
 

@@ -187,14 +187,22 @@ class Job(Spec):
 
 def _check_semantics(job: Job) -> None:
     """Checks that need the vehicle and the scenario specs."""
+    from models.handling import parse_handling_scenario
     from models.scenarios import parse_scenario
 
     vehicle = job.vehicle_spec()
     for i, s in enumerate(job.scenarios):
-        parse_scenario(s.scenario_data(), f"scenarios.{i}")
         if s.kind in ("step_steer", "skidpad", "ramp_steer", "pulse_steer", "sine_sweep") and job.model != "full":
             raise InputError(f"scenarios.{i}.kind = {s.kind!r}: a handling scenario needs model: full, "
                              f"not {job.model!r}", field=f"scenarios.{i}.kind")
+        if s.kind in ("ramp_steer", "pulse_steer", "sine_sweep"):
+            raise InputError(f"scenarios.{i}.kind = {s.kind!r}: has no optimisation metric; a job takes "
+                             "straight_line, bump and skidpad (objective) and step_steer (constraint)",
+                             field=f"scenarios.{i}.kind")
+        if s.kind == "step_steer" and s.role != "constraint":
+            raise InputError(f"scenarios.{i}.role = {s.role!r}: a step_steer scenario is a constraint (its ISO 7401 "
+                             "limits); give role: constraint", field=f"scenarios.{i}.role")
+        (parse_handling_scenario if job.model == "full" else parse_scenario)(s.scenario_data(), f"scenarios.{i}")
     for axle in job.search.axles:
         if getattr(vehicle, axle) is None:
             raise InputError(f"search.axles: the vehicle has no {axle!r} axle", field="search.axles")

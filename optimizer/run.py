@@ -245,10 +245,16 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
     rec_vehicle = vehicle_with(base, {a: optimum[a] for a in searched}, job.search.damper_model)
     scen_vehicles = [vehicle_with(base, per_scenario[s.name]["optimum"], job.search.damper_model) for s in obj_sc]
     # baseline, recommendation and each scenario's optimum: one batch on every scenario
-    final_ev, final_raw = evaluator_json(job, memory)([base, rec_vehicle, *scen_vehicles], searched)
+    final_ev, final_raw = evaluator_json(job, memory)([base, rec_vehicle, *scen_vehicles], searched, traces=True)
     evaluations += 2 + len(scen_vehicles)
-    pick = lambda raw, i: [{k: (v[i:i + 1] if isinstance(v, np.ndarray) else v) for k, v in r.items()}  # noqa: E731
-                           for r in raw]
+    def pick(raw, i):
+        """Member i of every scenario's batch results (nested blocks included)."""
+        def sub(v):
+            if isinstance(v, dict):
+                return {k: (w if k == "time" else sub(w)) for k, w in v.items()}
+            return v[i:i + 1] if isinstance(v, np.ndarray) else v
+        return [sub(r) for r in raw]
+
     base_raw, rec_raw = pick(final_raw, 0), pick(final_raw, 1)
     base_objs, rec_objs = final_ev.objectives[0], final_ev.objectives[1]
     base_obj = float(base_objs @ weights / weights.sum())
