@@ -306,7 +306,10 @@ def make_simulate(job: Job, base: Vehicle, problem: Problem, n_jobs: int = 1, ba
         if parts == 1:
             evs = [fn(job_json, chunks[0], problem.axles)[0]]
         else:
-            evs = [r[0] for r in joblib.Parallel(n_jobs=parts, backend=backend)(
+            # the dask backend is set by the caller's joblib.parallel_config; naming it here
+            # again makes joblib 1.6 fail ("unexpected keyword argument 'nesting_level'")
+            kw = {} if backend == "dask" else {"backend": backend}
+            evs = [r[0] for r in joblib.Parallel(n_jobs=parts, **kw)(
                 joblib.delayed(fn)(job_json, c, problem.axles) for c in chunks)]
         return Evaluation(np.concatenate([e.objectives for e in evs]), np.concatenate([e.violation for e in evs]),
                           [b for e in evs for b in e.violated_by])

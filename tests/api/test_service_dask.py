@@ -26,16 +26,6 @@ def cluster():
             yield lc.scheduler_address, client
 
 
-KNOWN = "nesting_level"  # joblib 1.6: Parallel(backend="dask") by name fails inside parallel_config
-
-
-def _known_bug(message: str) -> None:
-    if KNOWN in message:
-        pytest.xfail("optimizer.evaluate passes backend='dask' by name to joblib.Parallel, which joblib 1.6 "
-                     "rejects (Batch.__call__() got an unexpected keyword argument 'nesting_level'); "
-                     "reported to the optimiser's owner")
-
-
 def _tasks_seen(client) -> int:
     return client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.task_prefixes))
 
@@ -49,9 +39,6 @@ def test_nightly_on_a_dask_cluster(tmp_path, job_doc, cluster):
     r = subprocess.run([sys.executable, "-m", "api.cli", "nightly", str(jobs), "--results", str(tmp_path / "res"),
                         "--date", "2026-02-01", "--backend", "dask", "--scheduler", address, "--quiet"],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
-    if r.returncode:
-        index = json.loads((tmp_path / "res" / "2026-02-01" / "index.json").read_text())
-        _known_bug(json.dumps(index))
     assert r.returncode == 0, r.stderr
     assert json.loads((tmp_path / "res" / "2026-02-01" / "d1" / "result.json").read_text())["name"] == "d1"
     assert _tasks_seen(client) > before
@@ -63,8 +50,6 @@ def test_service_on_a_dask_cluster(service, helpers, job_doc, cluster):
     with s.client() as c:
         jid = c.post("/v1/jobs", json=job_doc(name="d2", grid=4, duration=5.0, length=150.0, seed=7)).json()["id"]
         done = helpers.wait_status(c, jid, ("succeeded", "failed"), 120)
-        if done["status"] == "failed":
-            _known_bug(done["error"]["message"])
         assert done["status"] == "succeeded", done["error"]
 
 
