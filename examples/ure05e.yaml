@@ -10,7 +10,7 @@ scenarios:
     kind: straight_line
     speed: 20.0
     settle: 1.0
-    duration: 30.0
+    duration: 20.0
     road: {kind: psd, c: 2.0e-6, w: 2, length: 1234, dx: 0.05, seed: 1, tracks: correlated, track_width: 1.2}
   # skidpad on the 8.3 m line, both directions, on the same kind of road mapped onto the circle
   # (appendix B). The study drove 11 m/s (1.49 g); with the assumed tyres (mu 1.6, load
@@ -21,7 +21,7 @@ scenarios:
     speed: 10.0
     direction: both
     settle: 3.0
-    duration: 20.0
+    duration: 15.0
     road: {kind: psd, c: 2.0e-6, w: 2, length: 600, dx: 0.05, seed: 2, tracks: correlated, track_width: 1.2}
   # J-turn at 58 km/h (16.1 m/s) as the constraint, with the Milliken limits below. The study's
   # 90 deg steering-wheel angle is a 20 deg road-wheel step at the assumed steering ratio 4.5,
@@ -42,7 +42,7 @@ search:
     e_d: [-0.6, 0.8]       # [-]
     knee: [0.02, 0.10]     # [m/s]
   method: grid
-  grid: {c: 6, e_d: 5, knee: 3}
+  grid: {c: 8, e_d: 5, knee: 3}
   max_evaluations: 5000
 objective: {metric: fz_dlc, wheels: searched_axles}
 constraints:

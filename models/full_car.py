@@ -198,7 +198,7 @@ def _as_list(vehicles):
 
 
 def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), g: float = G_ACC,
-                          purpose: str = "the full-car handling model", common_reference: bool = True) -> FullCar:
+                          purpose: str = "the full-car handling model", common_reference: bool = False) -> FullCar:
     """Build a batch of full cars from vehicles that share everything but (possibly) dampers.
 
     Parameters
@@ -219,6 +219,10 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
         dampers shares one linear part and steps with one matrix product; each
         member's own law enters through the residual force (first-order error of
         order ``h |dF/dv - c0| / (2 MR^2 m_u)``, see :mod:`models.integrate`).
+        Off by default: a member's result must not depend on which other members
+        share its batch (the optimiser memoises evaluations, and a 1000-8000 N s/m
+        batch shifts fz_dlc by up to 1 % at 1 ms); each member then holds its own
+        secant rate, which costs about 1.4x in time.
 
     Returns
     -------

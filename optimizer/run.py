@@ -95,6 +95,25 @@ def _interval(grid, f, x_opt, f_opt, tol) -> tuple[float, float]:
     return float(min(a, x_opt)), float(max(b, x_opt))
 
 
+def _vertex(grid, f, ok, x0) -> float:
+    """Vertex of the parabola through the best feasible line point and its two neighbours.
+
+    Falls back to ``x0`` at the ends of the line, next to an infeasible point, or where
+    the three points are not convex.
+    """
+    f = np.where(ok, f, np.inf)
+    k = int(np.argmin(f))
+    if k == 0 or k == grid.size - 1 or not np.all(np.isfinite(f[k - 1:k + 2])):
+        return float(x0)
+    (x1, x2, x3), (y1, y2, y3) = grid[k - 1:k + 2], f[k - 1:k + 2]
+    den = (x1 - x2) * (x1 - x3) * (x2 - x3)
+    a = (x3 * (y2 - y1) + x2 * (y1 - y3) + x1 * (y3 - y2)) / den
+    b = (x3**2 * (y1 - y2) + x2**2 * (y3 - y1) + x1**2 * (y2 - y3)) / den
+    if not a > 0:
+        return float(x0)
+    return float(np.clip(-b / (2 * a), x1, x3))
+
+
 def _method_options(job: Job, problem: Problem, base: Vehicle) -> dict:
     opts = dict(job.search.options)
     opts["counts"] = [job.search.grid.get(p, 1) for p in (n.split(".", 1)[1] for n in problem.names)]
@@ -208,12 +227,22 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
                     todo.append((j, s, i, name, grid, X))
         if todo:
             ev(np.vstack([t[5] for t in todo]))
+        refined = {s.name: xs[s.name][0].copy() for s in obj_sc}
         for j, s, i, name, grid, X in todo:
             x_s, f_s = xs[s.name]
             F, V, _ = ev(X)
             lines.setdefault(name, {})[s.name] = (grid.tolist(), F[:, j].tolist(), (V <= 0).tolist())
             a, p = name.split(".", 1)
             per_scenario[s.name]["intervals"].setdefault(a, {})[p] = list(_interval(grid, F[:, j], x_s[i], f_s, tol))
+            refined[s.name][i] = _vertex(grid, F[:, j], V <= 0, x_s[i])
+        if job.search.method == "grid":
+            # sub-grid optima: the parabola vertices along each line, kept where a true
+            # evaluation confirms them (feasible and better than the grid point)
+            cand = np.array([refined[s.name] for s in obj_sc])
+            F, V, _ = ev(cand)
+            for j, s in enumerate(obj_sc):
+                if V[j] <= 0 and F[j, j] < xs[s.name][1]:
+                    xs[s.name] = (cand[j].copy(), float(F[j, j]))
         for j, s in enumerate(obj_sc):
             x_s, f_s = xs[s.name]
             for a, vals in problem.split(x_s).items():
