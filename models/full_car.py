@@ -197,8 +197,13 @@ def _as_list(vehicles):
     return [vehicles] if isinstance(vehicles, Vehicle) else list(vehicles)
 
 
+REFERENCE_DAMPING_RATIO = 0.85
+"""Damping ratio (damper form) of the shared linear reference: near the tyre-load optimum
+of a Formula Student corner (0.84 for the URE05e quarter car), where accuracy matters most."""
+
+
 def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), g: float = G_ACC,
-                          purpose: str = "the full-car handling model", common_reference: bool = False) -> FullCar:
+                          purpose: str = "the full-car handling model", common_reference: bool = True) -> FullCar:
     """Build a batch of full cars from vehicles that share everything but (possibly) dampers.
 
     Parameters
@@ -214,15 +219,16 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
     purpose : str
         Quoted in the message when a key is missing.
     common_reference : bool
-        Hold one linear damper reference per wheel (the batch mean of the laws'
-        secant rates) in the state matrix, so that a batch that differs only in its
-        dampers shares one linear part and steps with one matrix product; each
-        member's own law enters through the residual force (first-order error of
-        order ``h |dF/dv - c0| / (2 MR^2 m_u)``, see :mod:`models.integrate`).
-        Off by default: a member's result must not depend on which other members
-        share its batch (the optimiser memoises evaluations, and a 1000-8000 N s/m
-        batch shifts fz_dlc by up to 1 % at 1 ms); each member then holds its own
-        secant rate, which costs about 1.4x in time.
+        Hold one linear damper reference per wheel in the state matrix that depends on
+        the corner alone, ``c0 = REFERENCE_DAMPING_RATIO * 2 sqrt(k m_s)`` at the
+        damper, so that a batch that differs only in its dampers shares one linear part
+        and steps with one matrix product (about 3x faster); each member's own law
+        enters through the residual force, with a first-order error of order
+        ``h |dF/dv - c0| / (2 MR^2 m_u)`` (:mod:`models.integrate`): about 0.2 % of
+        fz_dlc within +-600 N s/m of c0 at 1 ms, 1 % at 3500 N s/m away. The
+        reference never depends on the other members of the batch, so a member's
+        result does not either (the optimiser memoises evaluations; tested). False:
+        each member holds its own law's secant rate (exact for linear dampers).
 
     Returns
     -------
@@ -310,9 +316,14 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
     where = {k: i for i, k in enumerate(order)}
     p["damper_index"] = np.array([where[k] for k in keys], np.intp).reshape(nb, 4)
     p["damper_unique"] = unique
-    c0 = reference_damping(damper, 4 * nb).reshape(nb, 4)
     if common_reference:
-        c0 = np.broadcast_to(c0.mean(axis=0), (nb, 4)).copy()
+        # fixed by the corner alone, never by the other members of the batch
+        from models.vehicle import corner_sprung_mass
+
+        msc = np.array([[corner_sprung_mass(v, a) for a in ("front", "front", "rear", "rear")] for v in vs])
+        c0 = REFERENCE_DAMPING_RATIO * 2.0 * np.sqrt(p["kw"] * p["mr"] ** 2 * msc)
+    else:
+        c0 = reference_damping(damper, 4 * nb).reshape(nb, 4)
     p["cw0"] = c0 / p["mr"] ** 2
     A, B, E, C = _build(p, tyres, speed, feedback)
     return FullCar(float(speed), p, tyres, c0, damper, A, B, E, C, tuple(map(float, feedback)))
