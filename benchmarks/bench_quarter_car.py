@@ -53,6 +53,27 @@ def bench_batch(n, duration):
     return n * duration / wall, wall, peak
 
 
+def _half(lo, hi, n, duration):
+    """One worker's share: members lo..hi of the batch (run in a joblib process)."""
+    zr = road(duration)
+    d = DamperBatch.from_dual_rate(c=np.linspace(1000, 8000, n)[lo:hi], e_d=0.3, knee=0.05, c_high=1500.0)
+    model = quarter_car(MS, MU, K, MR, reference_damping(d, hi - lo), KT, damper=d)
+    simulate(model, zr[:, None], STEP, settle=1.0)
+
+
+def bench_parallel(n, duration, workers):
+    """The same batch split over ``workers`` joblib (loky) processes, as the optimiser does."""
+    import joblib
+
+    edges = np.linspace(0, n, workers + 1).astype(int)
+    with joblib.Parallel(n_jobs=workers) as par:
+        par(joblib.delayed(_half)(0, 2, n, 1.5) for _ in range(workers))  # start the workers
+        t0 = time.perf_counter()
+        par(joblib.delayed(_half)(a, b, n, duration) for a, b in zip(edges[:-1], edges[1:]))
+        wall = time.perf_counter() - t0
+    return n * duration / wall, wall
+
+
 def bench_solve_ivp(n_cfg, duration):
     zr = road(duration)
     t_grid = np.arange(zr.size) * STEP
@@ -108,10 +129,12 @@ def main(argv=None):
     ap.add_argument("--baseline-configs", type=int, default=2)
     args = ap.parse_args(argv)
     rate, wall, peak = bench_batch(args.batch, args.duration)
+    prate, pwall = bench_parallel(args.batch, args.duration, 2)
     base = bench_solve_ivp(args.baseline_configs, min(args.duration, 1.0))
     ly_batch, ly_single = bench_lyapunov(args.batch)
     print(f"quarter car, batch {args.batch} nonlinear configs, {args.duration:g} s at {STEP * 1e3:g} ms step")
     print(f"  batched integrator : {rate:12,.0f} config-s/s  (wall {wall:.2f} s; target >= 10,000)")
+    print(f"  2 joblib workers   : {prate:12,.0f} config-s/s  (wall {pwall:.2f} s, {prate / rate:.2f}x one process)")
     print(f"  solve_ivp baseline : {base:12,.1f} config-s/s  ({args.baseline_configs} configs, RK45 rtol 1e-6)")
     print(f"  ratio              : {rate / base:12,.0f} x  (target >= 300 x)")
     print(f"  Lyapunov RMS       : {ly_batch:12,.0f} evaluations/s batched ({ly_single:,.0f}/s one at a time "

@@ -281,7 +281,9 @@ def count_evaluations(job: Job) -> int:
 
     Grid: the grid points per searched-axle problem (one problem per axle when
     uncoupled, one for all axles when coupled), plus the interval lines through each
-    scenario's optimum and the feasibility lines of the window, plus the baseline.
+    scenario's optimum and the weighted optimum, the sub-grid candidates and the
+    feasibility lines of the window, plus the final runs (baseline, recommendation,
+    each scenario's optimum). An upper bound: repeated points are simulated once.
     Other methods: their evaluation budget, bounded by ``max_evaluations``.
     """
     s = job.search
@@ -290,11 +292,13 @@ def count_evaluations(job: Job) -> int:
     per_problem_axes = n_axes * (len(s.axles) if s.coupled else 1)
     n_obj = sum(1 for sc in job.scenarios if sc.role == "objective")
     lines = (n_obj + 1) * per_problem_axes * job.window.points
+    final = 2 + n_obj  # baseline, recommendation, each scenario's optimum
     if s.method == "grid":
         pts = 1
         for p, (lo, hi) in s.parameters.items():
             pts *= s.grid.get(p, 1) if hi > lo else 1
         pts = pts ** (len(s.axles) if s.coupled else 1)
-        return problems * (pts + lines) + 1
+        # + the weighted optimum's lines and the sub-grid candidates
+        return problems * (pts + lines + per_problem_axes * job.window.points + n_obj + 1) + final
     budget = int(s.options.get("budget", 0)) or {"scipy": 600, "surrogate": 200, "casadi": 60}[s.method]
-    return problems * ((n_obj + 1) * budget + lines) + 1
+    return problems * ((n_obj + 1) * budget + lines) + final

@@ -191,7 +191,7 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
         return cb
 
     optimum: dict = {a: {} for a in ("front", "rear")}
-    per_scenario: dict = {s.name: {"optimum": {}, "intervals": {}, "objective": []} for s in obj_sc}
+    per_scenario: dict = {s.name: {"optimum": {}, "intervals": {}} for s in obj_sc}
     windows: dict = {a: {} for a in ("front", "rear")}
     lines: dict = {}
     search_info: dict = {}
@@ -225,8 +225,10 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
                 if problem.upper[i] > problem.lower[i]:
                     grid, X = _line(ev, x_s, i, job.window.points)
                     todo.append((j, s, i, name, grid, X))
-        if todo:
-            ev(np.vstack([t[5] for t in todo]))
+        w_lines = [(i, *_line(ev, x_w, i, job.window.points)) for i in range(len(problem.names))
+                   if problem.upper[i] > problem.lower[i]] if job.search.method == "grid" else []
+        if todo or w_lines:
+            ev(np.vstack([t[5] for t in todo] + [t[2] for t in w_lines]))
         refined = {s.name: xs[s.name][0].copy() for s in obj_sc}
         for j, s, i, name, grid, X in todo:
             x_s, f_s = xs[s.name]
@@ -238,16 +240,20 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
         if job.search.method == "grid":
             # sub-grid optima: the parabola vertices along each line, kept where a true
             # evaluation confirms them (feasible and better than the grid point)
-            cand = np.array([refined[s.name] for s in obj_sc])
+            x_wr = x_w.copy()
+            for i, grid, X in w_lines:
+                F, V, _ = ev(X)
+                x_wr[i] = _vertex(grid, F @ weights / weights.sum(), V <= 0, x_w[i])
+            cand = np.array([refined[s.name] for s in obj_sc] + [x_wr])
             F, V, _ = ev(cand)
             for j, s in enumerate(obj_sc):
                 if V[j] <= 0 and F[j, j] < xs[s.name][1]:
                     xs[s.name] = (cand[j].copy(), float(F[j, j]))
-        for j, s in enumerate(obj_sc):
-            x_s, f_s = xs[s.name]
-            for a, vals in problem.split(x_s).items():
+            if V[-1] <= 0 and F[-1] @ weights / weights.sum() < res.fun:
+                x_w = x_wr
+        for s in obj_sc:
+            for a, vals in problem.split(xs[s.name][0]).items():
                 per_scenario[s.name]["optimum"].setdefault(a, {}).update(vals)
-            per_scenario[s.name]["objective"].append(f_s)
         for a, vals in problem.split(x_w).items():
             optimum[a].update(vals)
         # windows per axle: envelope of scenario optima, shrunk to the feasible part
@@ -276,6 +282,7 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
     # baseline, recommendation and each scenario's optimum: one batch on every scenario
     final_ev, final_raw = evaluator_json(job, memory)([base, rec_vehicle, *scen_vehicles], searched, traces=True)
     evaluations += 2 + len(scen_vehicles)
+
     def pick(raw, i):
         """Member i of every scenario's batch results (nested blocks included)."""
         def sub(v):
