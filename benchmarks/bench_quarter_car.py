@@ -42,12 +42,16 @@ def batch_model(n):
 
 
 def bench_batch(n, duration):
+    """Throughput (timed without tracing) and peak memory (a second, traced run: tracemalloc
+    slows every numpy allocation, so it must not be inside the timed run)."""
     zr = road(duration)
     model, _ = batch_model(n)
-    tracemalloc.start()
+    simulate(model, zr[:200, None], STEP, settle=0.05)  # warm-up (imports, caches)
     t0 = time.perf_counter()
     simulate(model, zr[:, None], STEP, settle=1.0)
     wall = time.perf_counter() - t0
+    tracemalloc.start()
+    simulate(model, zr[:, None], STEP, settle=1.0)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return n * duration / wall, wall, peak

@@ -1,8 +1,8 @@
 """Benchmark: the URE05e example job end to end (examples/ure05e.yaml).
 
-Prints evaluations, wall time, evaluations per second and peak memory (of this
-process and its joblib workers' largest resident set) for 1 worker and for 2
-workers in the same run, so the ratio is measured, not assumed. No cache.
+Prints evaluations, wall time and evaluations per second for 1 worker and for 2
+workers in the same run, so the ratio is measured, not assumed, and the largest
+resident set of the process and its joblib workers. No cache, no plots.
 Run: ``python benchmarks/bench_ure05e.py [--workers 2]``.
 """
 
@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import resource
 import time
-import tracemalloc
 from pathlib import Path
 
 from optimizer.jobs import load_job
@@ -20,15 +19,11 @@ from optimizer.run import run_job
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def run(n_jobs: int) -> tuple[dict, float, float]:
+def run(n_jobs: int) -> tuple[dict, float]:
     job = load_job(ROOT / "examples" / "ure05e.yaml")
-    tracemalloc.start()
     t0 = time.perf_counter()
     res = run_job(job, None, n_jobs=n_jobs, plots=False)
-    wall = time.perf_counter() - t0
-    peak = tracemalloc.get_traced_memory()[1] / 2**20
-    tracemalloc.stop()
-    return res, wall, peak
+    return res, time.perf_counter() - t0
 
 
 def main(argv=None):
@@ -37,10 +32,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     rows = []
     for n in sorted({1, args.workers}):
-        res, wall, peak = run(n)
-        rows.append((n, res["evaluations"], wall, peak))
-        print(f"workers {n}: {res['evaluations']} evaluations (parameter sets x 3 scenarios) in {wall:.1f} s, "
-              f"{res['evaluations'] / wall:.1f} evaluations/s, peak traced memory {peak:.0f} MiB (main process)")
+        res, wall = run(n)
+        rows.append((n, res["evaluations"], wall))
+        print(f"workers {n}: {res['evaluations']} evaluations (parameter sets, each on all 3 scenarios) in "
+              f"{wall:.1f} s, {res['evaluations'] / wall:.1f} evaluations/s")
     rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
     print(f"largest resident set (main or a worker): {rss / 1024:.0f} MiB")
     if len(rows) == 2:

@@ -256,7 +256,28 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
                 per_scenario[s.name]["optimum"].setdefault(a, {}).update(vals)
         for a, vals in problem.split(x_w).items():
             optimum[a].update(vals)
-        # windows per axle: envelope of scenario optima, shrunk to the feasible part
+        # windows per axle: envelope of scenario optima, shrunk to the feasible part; the
+        # feasibility lines of every axle and parameter are simulated first in one batch
+        # (shrink_to_feasible's own calls then hit the evaluator's memory)
+        pre = []
+        for a in problem.axles:
+            env = envelope({s.name: problem.split(xs[s.name][0])[a] for s in obj_sc})
+            for p_name, (lo, hi) in env.params.items():
+                if hi <= lo:
+                    continue
+                k = problem.names.index(f"{a}.{p_name}")
+                anchor = np.clip(x_w, problem.lower, problem.upper)
+                anchor[k] = np.clip(x_w[k], lo, hi)
+                g = np.unique(np.concatenate([np.linspace(lo, hi, job.window.points), [anchor[k]]]))
+                for i_other, n_other in enumerate(problem.names):  # others at the anchor, clipped into the window
+                    a2, p2 = n_other.split(".", 1)
+                    if a2 == a and p2 in env.params and i_other != k:
+                        anchor[i_other] = np.clip(x_w[i_other], *env.params[p2])
+                X = np.tile(anchor, (g.size, 1))
+                X[:, k] = g
+                pre.append(X)
+        if pre:
+            ev(np.vstack(pre))
         for a in problem.axles:
             opt_a = {s.name: problem.split(xs[s.name][0])[a] for s in obj_sc}
             w = envelope(opt_a)
