@@ -70,17 +70,25 @@ def start_server(tmp: Path, workers: int) -> tuple[subprocess.Popen, str]:
     raise SystemExit("server did not start")
 
 
-def poll(url: str, job_id: str, pollers: int, requests: int, deadline_s: float = 120) -> np.ndarray:
+def poll(url: str, job_id: str, pollers: int, requests: int, deadline_s: float = 120,
+         interval: float = 0.0) -> np.ndarray:
+    """Latencies [ms] of ``pollers`` threads each sending ``requests`` GETs, one every
+    ``interval`` seconds (a team tool's polling; start times staggered), or back to back
+    when ``interval`` is 0 (the server's capacity: the latency is then mostly queueing)."""
     lat: list[float] = []
     lock = threading.Lock()
     end = time.monotonic() + deadline_s
 
-    def one():
+    def one(offset):
         with httpx.Client(base_url=url, timeout=30) as c:
             mine = []
+            tick = time.monotonic() + offset
             for _ in range(requests):
                 if time.monotonic() > end:
                     break
+                if interval:
+                    time.sleep(max(0.0, tick - time.monotonic()))
+                    tick += interval
                 t0 = time.perf_counter()
                 r = c.get(f"/v1/jobs/{job_id}")
                 mine.append(time.perf_counter() - t0)
@@ -88,7 +96,7 @@ def poll(url: str, job_id: str, pollers: int, requests: int, deadline_s: float =
             with lock:
                 lat.extend(mine)
 
-    threads = [threading.Thread(target=one) for _ in range(pollers)]
+    threads = [threading.Thread(target=one, args=(interval * i / pollers,)) for i in range(pollers)]
     for t in threads:
         t.start()
     for t in threads:
@@ -101,6 +109,7 @@ def main() -> None:
     ap.add_argument("--pollers", type=int, default=50)
     ap.add_argument("--requests", type=int, default=40, help="requests per poller")
     ap.add_argument("--submissions", type=int, default=200)
+    ap.add_argument("--interval", type=float, default=0.5, help="polling period of each poller [s]")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="damperopt-bench-") as d:
         tmp = Path(d)
@@ -113,13 +122,14 @@ def main() -> None:
                     time.sleep(0.2)
                 idle_job = c.post("/v1/jobs", json=job_doc("idle", heavy=False)).json()["id"]
                 c.post(f"/v1/jobs/{idle_job}/cancel")  # a finished record, no job running
-            base = poll(url, idle_job, args.pollers, args.requests)
+            base = poll(url, idle_job, args.pollers, args.requests, interval=args.interval)
             with httpx.Client(base_url=url, timeout=30) as c:
                 heavy = c.post("/v1/jobs", json=job_doc("heavy", heavy=True)).json()["id"]
                 end = time.monotonic() + 60
                 while c.get(f"/v1/jobs/{heavy}").json()["progress"]["done"] == 0 and time.monotonic() < end:
                     time.sleep(0.1)
-            busy = poll(url, heavy, args.pollers, args.requests)
+            busy = poll(url, heavy, args.pollers, args.requests, interval=args.interval)
+            busy_max = poll(url, heavy, args.pollers, args.requests)
             with httpx.Client(base_url=url, timeout=30) as c:
                 status = c.get(f"/v1/jobs/{heavy}").json()["status"]
                 c.post(f"/v1/jobs/{heavy}/cancel")
@@ -151,11 +161,14 @@ def main() -> None:
     def pct(a, q):
         return float(np.percentile(a, q))
 
-    print(f"GET /v1/jobs/{{id}}, {args.pollers} concurrent pollers x {args.requests} requests")
+    print(f"GET /v1/jobs/{{id}}, {args.pollers} concurrent pollers x {args.requests} requests, "
+          f"each poller every {args.interval:g} s")
     print(f"  idle server      : p50 {pct(base, 50):7.1f} ms   p99 {pct(base, 99):7.1f} ms   ({base.size} requests)")
     print(f"  CPU-heavy job on : p50 {pct(busy, 50):7.1f} ms   p99 {pct(busy, 99):7.1f} ms   ({busy.size} requests; "
           f"job {status} while polling)")
     print(f"  ratio busy/idle  : p50 {pct(busy, 50) / pct(base, 50):.2f}x   p99 {pct(busy, 99) / pct(base, 99):.2f}x")
+    print(f"  back to back (capacity, job running): p50 {pct(busy_max, 50):7.1f} ms   p99 {pct(busy_max, 99):7.1f} ms, "
+          f"{busy_max.size / (busy_max.sum() / 1e3 / args.pollers):.0f} requests/s")
     print(f"POST /v1/jobs: {rate:.0f} submissions/s ({n_clients} clients, {per * n_clients} jobs, SQLite, "
           "synchronous=FULL)")
 
