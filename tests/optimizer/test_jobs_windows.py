@@ -172,3 +172,13 @@ def test_count_evaluations_matches_the_run(job_doc):
     job = parse_job(job_doc(search={"grid": {"c": 10}}))
     res = run_job(job, None, plots=False)
     assert res["evaluations"] <= count_evaluations(job)
+
+
+def test_parallel_workers_give_the_same_result(job_doc):
+    """Splitting batches over joblib workers must not change a single number."""
+    job = parse_job(job_doc(search={"grid": {"c": 6}}))
+    one = run_job(job, None, n_jobs=1, plots=False)
+    two = run_job(job, None, n_jobs=2, plots=False)
+    for r in (one, two):
+        r.pop("elapsed_s")
+    assert one == two
