@@ -571,7 +571,7 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
     if u.shape[1] == 1:
         u = u[:, 0, :]
     no = len(OUTPUT_KINDS)
-    n, m = lin.A.shape[-1], nc
+    n = lin.A.shape[-1]
     # body acceleration at each corner: sparse rows of [C D F] over Z = [x, u, r]
     CDF = np.concatenate([lin.C, lin.D, extra["F"]], axis=-1)  # (B, p, K)
     acc_terms = [[(k, CDF[:, no * i + 3, k].copy()) for k in range(CDF.shape[-1]) if np.any(CDF[:, no * i + 3, k] != 0)]

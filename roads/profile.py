@@ -60,9 +60,6 @@ class _Random(_Base):
             raise ValueError(f"length = {self.length}: must be at least 2*dx = {2 * self.dx} m")
         return self
 
-    def target(self) -> tuple[float, float]:  # pragma: no cover - overridden
-        raise NotImplementedError
-
 
 class IsoRoad(_Random):
     """ISO 8608 road: ``class`` (A-H, its geometric-mean Gd(n0)) or an explicit ``gd_n0`` [m^3]."""

@@ -12,7 +12,7 @@ from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
 from api.deps import JsonBody, SettingsDep, StoreDep
 from api.jobspec import finite, load_result, request_hash, validate_job
-from api.schemas import ErrorOut, JobList, JobPublic, job_create_schema
+from api.schemas import ErrorOut, JobList, JobPublic
 from api.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
 from roads.errors import InputError
 
