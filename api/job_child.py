@@ -25,6 +25,10 @@ import traceback
 from pathlib import Path
 
 
+JOB_NICENESS = 10
+"""Added to the job process's niceness (Unix): the service stays responsive under load."""
+
+
 def _watch_parent(ppid: int, interval: float = 0.25) -> None:
     def loop():
         while True:
@@ -58,6 +62,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scheduler", default=None)
     args = ap.parse_args(argv)
 
+    # the simulation yields the CPU to the API and the supervisor: a job may take
+    # minutes, a poll must answer in milliseconds (joblib workers inherit the niceness)
+    try:
+        os.nice(JOB_NICENESS)
+    except OSError:  # pragma: no cover - not permitted on this system
+        pass
     proto = os.fdopen(os.dup(1), "w", buffering=1, encoding="utf-8")
     os.dup2(2, 1)  # stray prints (ours, libraries', C code's) go to the log, not the protocol
     _watch_parent(os.getppid())

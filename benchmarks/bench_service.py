@@ -72,36 +72,36 @@ def start_server(tmp: Path, workers: int) -> tuple[subprocess.Popen, str]:
 
 def poll(url: str, job_id: str, pollers: int, requests: int, deadline_s: float = 120,
          interval: float = 0.0) -> np.ndarray:
-    """Latencies [ms] of ``pollers`` threads each sending ``requests`` GETs, one every
-    ``interval`` seconds (a team tool's polling; start times staggered), or back to back
-    when ``interval`` is 0 (the server's capacity: the latency is then mostly queueing)."""
-    lat: list[float] = []
-    lock = threading.Lock()
-    end = time.monotonic() + deadline_s
+    """Latencies [ms] of ``pollers`` concurrent clients each sending ``requests`` GETs, one
+    every ``interval`` seconds (a team tool's polling; start times staggered), or back to
+    back when ``interval`` is 0 (the server's capacity: the latency is then mostly
+    queueing). The clients are coroutines on one event loop (httpx.AsyncClient), so the
+    load generator itself costs little CPU on this 2-core machine."""
+    import asyncio
 
-    def one(offset):
-        with httpx.Client(base_url=url, timeout=30) as c:
-            mine = []
-            tick = time.monotonic() + offset
-            for _ in range(requests):
-                if time.monotonic() > end:
-                    break
-                if interval:
-                    time.sleep(max(0.0, tick - time.monotonic()))
-                    tick += interval
-                t0 = time.perf_counter()
-                r = c.get(f"/v1/jobs/{job_id}")
-                mine.append(time.perf_counter() - t0)
-                assert r.status_code == 200
-            with lock:
-                lat.extend(mine)
+    async def one(client, offset, out):
+        loop = asyncio.get_running_loop()
+        end = loop.time() + deadline_s
+        tick = loop.time() + offset
+        for _ in range(requests):
+            if loop.time() > end:
+                break
+            if interval:
+                await asyncio.sleep(max(0.0, tick - loop.time()))
+                tick += interval
+            t0 = time.perf_counter()
+            r = await client.get(f"/v1/jobs/{job_id}")
+            out.append(time.perf_counter() - t0)
+            assert r.status_code == 200
 
-    threads = [threading.Thread(target=one, args=(interval * i / pollers,)) for i in range(pollers)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    return np.array(lat) * 1e3
+    async def run():
+        out: list[float] = []
+        limits = httpx.Limits(max_connections=pollers, max_keepalive_connections=pollers)
+        async with httpx.AsyncClient(base_url=url, timeout=30, limits=limits) as client:
+            await asyncio.gather(*(one(client, interval * i / pollers, out) for i in range(pollers)))
+        return out
+
+    return np.array(asyncio.run(run())) * 1e3
 
 
 def main() -> None:
@@ -128,6 +128,7 @@ def main() -> None:
                 end = time.monotonic() + 60
                 while c.get(f"/v1/jobs/{heavy}").json()["progress"]["done"] == 0 and time.monotonic() < end:
                     time.sleep(0.1)
+            single = poll(url, heavy, 1, 300, interval=0.01)  # one client, no client-side contention
             busy = poll(url, heavy, args.pollers, args.requests, interval=args.interval)
             busy_max = poll(url, heavy, args.pollers, args.requests)
             with httpx.Client(base_url=url, timeout=30) as c:
@@ -166,6 +167,8 @@ def main() -> None:
     print(f"  idle server      : p50 {pct(base, 50):7.1f} ms   p99 {pct(base, 99):7.1f} ms   ({base.size} requests)")
     print(f"  CPU-heavy job on : p50 {pct(busy, 50):7.1f} ms   p99 {pct(busy, 99):7.1f} ms   ({busy.size} requests; "
           f"job {status} while polling)")
+    print(f"  one poller, 100 requests/s, job on: p50 {pct(single, 50):7.1f} ms   p99 {pct(single, 99):7.1f} ms "
+          "(the server's own latency)")
     print(f"  ratio busy/idle  : p50 {pct(busy, 50) / pct(base, 50):.2f}x   p99 {pct(busy, 99) / pct(base, 99):.2f}x")
     print(f"  back to back (capacity, job running): p50 {pct(busy_max, 50):7.1f} ms   p99 {pct(busy_max, 99):7.1f} ms, "
           f"{busy_max.size / (busy_max.sum() / 1e3 / args.pollers):.0f} requests/s")
