@@ -350,13 +350,14 @@ def road_velocity_psd(frequency, speed, gd_n0=None, waviness=2.0, c=None):
     -----
     :math:`S_{\\dot z}(f) = (2\\pi f)^2\\,S(f/v)/v` [3]_.
     """
+    from roads.iso8608 import c_to_gd_n0, psd
+
     f = np.asarray(frequency, float)
-    if c is None:
-        if gd_n0 is None:
+    if gd_n0 is None:
+        if c is None:
             raise InputError("road: give gd_n0 or c")
-        c = gd_n0 * 0.1**waviness
-    n = f / speed
-    return (2 * np.pi * f) ** 2 * c * n ** (-waviness) / speed
+        gd_n0 = c_to_gd_n0(c, waviness)
+    return (2 * np.pi * f) ** 2 * psd(f / speed, gd_n0, waviness) / speed
 
 
 def spectral_rms(model: LinearModel, psd, band, n_points: int = 4000,
