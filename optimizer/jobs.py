@@ -16,6 +16,7 @@ from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from models.iso7401 import MILLIKEN_LIMITS
 from models.vehicle import Vehicle, load_vehicle, parse_vehicle
 from optimizer.revalving import DEFAULT_VELOCITIES
 from roads.errors import InputError
@@ -122,13 +123,18 @@ class ObjectiveSpec(Spec):
         return v
 
 
+_YAW, _AY = MILLIKEN_LIMITS["yaw_rate"], MILLIKEN_LIMITS["lateral_acceleration"]
+
+
 class StepSteerLimits(Spec):
-    yaw_overshoot: float = Field(0.15, gt=0)
-    yaw_response_time: float = Field(0.2, gt=0)
-    yaw_settling_time: float = Field(0.7, gt=0)
-    ay_overshoot: float = Field(0.20, gt=0)
-    ay_response_time: float = Field(0.4, gt=0)
-    ay_settling_time: float = Field(0.7, gt=0)
+    """ISO 7401 acceptance limits of a step-steer constraint; defaults: Milliken's (models.iso7401)."""
+
+    yaw_overshoot: float = Field(_YAW["overshoot"], gt=0)
+    yaw_response_time: float = Field(_YAW["response_time"], gt=0)
+    yaw_settling_time: float = Field(_YAW["settling_time"], gt=0)
+    ay_overshoot: float = Field(_AY["overshoot"], gt=0)
+    ay_response_time: float = Field(_AY["response_time"], gt=0)
+    ay_settling_time: float = Field(_AY["settling_time"], gt=0)
 
 
 class ConstraintsSpec(Spec):
