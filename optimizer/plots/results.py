@@ -38,14 +38,18 @@ def _objective_plots(out: Path, lines: dict, result: dict, metric: str) -> list[
             x, f, ok = np.array(x), np.array(f), np.array(ok, bool)
             ax.plot(x, f, "-", color=f"C{k}", lw=1.5, label=sc)
             ax.plot(x[~ok], f[~ok], "x", color=f"C{k}", ms=6)
-            i = int(np.argmin(np.where(ok, f, np.inf))) if ok.any() else int(np.argmin(f))
-            ax.plot(x[i], f[i], "o", color=f"C{k}", ms=7, mfc="white")
+            opt = next((r["optimum"].get(axle, {}).get(p) for r in result["scenarios"] if r["name"] == sc), None)
+            if opt is None:  # pragma: no cover - every line belongs to a reported scenario
+                i = int(np.argmin(np.where(ok, f, np.inf)))
+                opt = x[i]
+            ax.plot(opt, np.interp(opt, x, f), "o", color=f"C{k}", ms=7, mfc="white")
         win = result["windows"].get(axle, {}).get(p)
         if win:
             ax.axvspan(win[0], win[1], color="C2", alpha=0.15, label="window")
         ax.set_xlabel(f"{axle} {p} [{UNITS.get(p, '')}]")
         ax.set_ylabel(f"objective: mean {metric} [-]")
-        ax.set_title(f"Objective against {axle} {p} (others at each scenario's optimum; x = infeasible)")
+        ax.set_title(f"Objective against {axle} {p} (others at each scenario's optimum, o; x = infeasible)",
+                     fontsize=10)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
