@@ -16,12 +16,12 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
-from api.deps import require_token
-from api.routes import analyse, health, jobs
-from api.schemas import AnalyseRequest, ErrorOut, job_create_schema
-from api.settings import Settings, load_settings
-from api.store import JobStore, TransitionError
-from roads.errors import InputError
+from damperopt.api.deps import require_token
+from damperopt.api.routes import analyse, health, jobs
+from damperopt.api.schemas import AnalyseRequest, ErrorOut, job_create_schema
+from damperopt.api.settings import Settings, load_settings
+from damperopt.api.store import JobStore, TransitionError
+from damperopt.errors import InputError
 
 
 def _readable(exc: RequestValidationError) -> str:

@@ -12,8 +12,8 @@ import os
 import sys
 import traceback
 
-from api.commands import COMMAND_MODULES
-from roads.errors import InputError
+from damperopt.api.commands import COMMAND_MODULES
+from damperopt.errors import InputError
 
 
 def build_parser() -> argparse.ArgumentParser:

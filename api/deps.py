@@ -8,8 +8,8 @@ from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, status
 
-from api.settings import Settings
-from api.store import JobStore
+from damperopt.api.settings import Settings
+from damperopt.api.store import JobStore
 
 
 def get_settings(request: Request) -> Settings:

@@ -46,7 +46,7 @@ def _runner(module: str):
     mod = importlib.import_module(module)
     run = getattr(mod, "run_job", None)
     if run is None:  # the optimiser keeps run_job in optimizer.run
-        run = importlib.import_module("optimizer.run").run_job
+        run = importlib.import_module("damperopt.optimizer.run").run_job
     return mod, run
 
 
@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--attempt", type=int, required=True)
     ap.add_argument("--spec", required=True, type=Path)
     ap.add_argument("--out", required=True, type=Path)
-    ap.add_argument("--module", default="optimizer.jobs")
+    ap.add_argument("--module", default="damperopt.optimizer.jobs")
     ap.add_argument("--n-jobs", type=int, default=1)
     ap.add_argument("--backend", default="loky")
     ap.add_argument("--scheduler", default=None)
@@ -87,8 +87,8 @@ def main(argv: list[str] | None = None) -> int:
         last[0] = now
         send({"progress": [int(done), int(total), str(message)[:200]]})
 
-    from api.jobspec import finite, fsync_tree, write_json_atomic
-    from roads.errors import InputError
+    from damperopt.api.jobspec import finite, fsync_tree, write_json_atomic
+    from damperopt.errors import InputError
 
     try:
         mod, run = _runner(args.module)

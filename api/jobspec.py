@@ -19,11 +19,11 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 #: The module that implements the job contract. Tests of the service machinery may
 #: point the worker child at a stand-in module; the service itself never changes it.
-JOB_MODULE = "optimizer.jobs"
+JOB_MODULE = "damperopt.optimizer.jobs"
 
 NAME_RE = re.compile(r"[a-z0-9][a-z0-9._-]{0,63}")
 

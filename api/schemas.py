@@ -7,13 +7,13 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from api.store import JobRecord, JobStatus
+from damperopt.api.store import JobRecord, JobStatus
 
 
 def job_create_schema() -> dict:
     """JSON schema of a job document (``JobCreate``), from the optimiser's ``Job`` model."""
     try:
-        from optimizer.jobs import Job  # the optimiser owns the job schema
+        from damperopt.optimizer.jobs import Job  # the optimiser owns the job schema
 
         schema = Job.model_json_schema(mode="validation", ref_template="#/components/schemas/{model}")
     except Exception:  # noqa: BLE001 - the schema is documentation; never break the app for it

@@ -78,7 +78,7 @@ def load_settings(**overrides) -> Settings:
     """
     import pydantic
 
-    from roads.errors import InputError
+    from damperopt.errors import InputError
 
     given = {k: v for k, v in overrides.items() if v is not None}
     try:

@@ -42,7 +42,7 @@ from typing import Any
 import sqlalchemy as sa
 from sqlalchemy.engine import Connection, Engine
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = [
     "JobStatus", "JobRecord", "Transition", "JobStore", "TRANSITIONS", "TERMINAL", "LIVE",

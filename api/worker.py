@@ -38,9 +38,9 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from api.jobspec import JOB_MODULE, fsync_dir
-from api.settings import Settings
-from api.store import JobRecord, JobStatus, JobStore, new_worker_id
+from damperopt.api.jobspec import JOB_MODULE, fsync_dir
+from damperopt.api.settings import Settings
+from damperopt.api.store import JobRecord, JobStatus, JobStore, new_worker_id
 
 log = logging.getLogger("damperopt.worker")
 
@@ -176,7 +176,7 @@ class Supervisor:
         spec = job_dir / f".spec-attempt-{n}.json"
         spec.write_text(job.spec, encoding="utf-8")
         s = self.settings
-        cmd = [sys.executable, "-m", "api.job_child", "--job-id", job.id, "--attempt", str(n),
+        cmd = [sys.executable, "-m", "damperopt.api.job_child", "--job-id", job.id, "--attempt", str(n),
                "--spec", str(spec), "--out", str(tmp), "--module", self.job_module,
                "--n-jobs", str(s.job_n_jobs), "--backend", s.backend]
         if s.scheduler:

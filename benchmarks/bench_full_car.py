@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from models.full_car import N_STATES, _residual_function, full_car_from_vehicle, simulate_full_car
-from models.vehicle import load_vehicle
+from damperopt.models.full_car import N_STATES, _residual_function, full_car_from_vehicle, simulate_full_car
+from damperopt.models.vehicle import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ure05e_vehicle.yaml"
 

@@ -20,10 +20,10 @@ import tracemalloc
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from models.dampers import DamperBatch
-from models.linear import lyapunov_rms, white_road_intensity
-from models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
-from models.ride import G_ACC, simulate
+from damperopt.models.dampers import DamperBatch
+from damperopt.models.linear import lyapunov_rms, white_road_intensity
+from damperopt.models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
+from damperopt.models.ride import G_ACC, simulate
 
 MS, MU, K, MR, KT = 69.95, 8.5, 61000.0, 2.0, 124496.0
 SPEED, C_ROAD, STEP = 20.0, 2.0e-6, 1.0e-3

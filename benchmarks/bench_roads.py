@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from roads.profile import generate
-from roads.synthesis import line_variances
+from damperopt.roads.profile import generate
+from damperopt.roads.synthesis import line_variances
 
 
 def best_of(fn, repeat=5):

@@ -55,7 +55,7 @@ def start_server(tmp: Path, workers: int) -> tuple[subprocess.Popen, str]:
     port = free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("DAMPEROPT_")}
     env.update(DAMPEROPT_RESULTS_DIR=str(tmp / f"results-{workers}"), DAMPEROPT_POLL_S="0.1")
-    p = subprocess.Popen([sys.executable, "-m", "api.cli", "serve", "--port", str(port), "--workers", str(workers),
+    p = subprocess.Popen([sys.executable, "-m", "damperopt.api.cli", "serve", "--port", str(port), "--workers", str(workers),
                           "--log-level", "warning"], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"

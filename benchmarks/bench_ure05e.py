@@ -13,8 +13,8 @@ import resource
 import time
 from pathlib import Path
 
-from optimizer.jobs import load_job
-from optimizer.run import run_job
+from damperopt.optimizer.jobs import load_job
+from damperopt.optimizer.run import run_job
 
 ROOT = Path(__file__).resolve().parent.parent
 

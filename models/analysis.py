@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.linear import modes
-from models.ride import G_ACC, state_space
-from roads.errors import InputError
+from damperopt.models.linear import modes
+from damperopt.models.ride import G_ACC, state_space
+from damperopt.errors import InputError
 
 __all__ = ["ANALYSE_MODELS", "analyse_vehicle"]
 
@@ -19,10 +19,10 @@ ANALYSE_MODELS = ("eighth", "quarter", "half")
 
 
 def _corner_info(vehicle, axle: str) -> dict:
-    from models.dampers import DamperBatch
-    from models.eighth_car import eighth_car
-    from models.quarter_car import reference_damping
-    from models.vehicle import corner_sprung_mass
+    from damperopt.models.dampers import DamperBatch
+    from damperopt.models.eighth_car import eighth_car
+    from damperopt.models.quarter_car import reference_damping
+    from damperopt.models.vehicle import corner_sprung_mass
 
     ax = getattr(vehicle, axle)
     ms = corner_sprung_mass(vehicle, axle)
@@ -65,9 +65,9 @@ def analyse_vehicle(vehicle, model: str = "quarter", corner: str = "front") -> d
         ``damping_ratio``, ``shape``), ``critical_damping`` and
         ``static_deflection_m`` per corner, and ``state_matrix``.
     """
-    from models.eighth_car import eighth_car_state_space
-    from models.half_car import half_car_from_vehicle
-    from models.quarter_car import quarter_car_from_vehicle
+    from damperopt.models.eighth_car import eighth_car_state_space
+    from damperopt.models.half_car import half_car_from_vehicle
+    from damperopt.models.quarter_car import quarter_car_from_vehicle
 
     if model not in ANALYSE_MODELS:
         raise InputError(f"model = {model!r}: must be one of {', '.join(ANALYSE_MODELS)}", field="model")

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["response_metrics"]
 

@@ -20,8 +20,8 @@ import numpy as np
 import pydantic
 from pydantic import Field
 
-from roads.errors import InputError
-from roads.spec import Spec, parse
+from damperopt.errors import InputError
+from damperopt.spec import Spec, parse
 
 __all__ = ["ClickMap", "RT12E_OHLINS_TTX25_LOW_SPEED", "parse_click_map", "coefficient_at", "click_for",
            "nearest_click"]

@@ -49,8 +49,8 @@ import numpy as np
 import pydantic
 from pydantic import Field
 
-from roads.errors import InputError
-from roads.spec import Spec, parse
+from damperopt.errors import InputError
+from damperopt.spec import Spec, parse
 
 __all__ = [
     "FRICTION_VELOCITY",

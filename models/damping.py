@@ -28,8 +28,8 @@ from typing import Literal
 
 import numpy as np
 
-from models.dampers import DamperSpec, DualRateDamper, TableDamper, damper_force, to_four_way
-from roads.errors import InputError, require
+from damperopt.models.dampers import DamperSpec, DualRateDamper, TableDamper, damper_force, to_four_way
+from damperopt.errors import InputError, require
 
 __all__ = [
     "critical_damping", "critical_damping_wheel", "damping_ratio", "damping_ratio_wheel",

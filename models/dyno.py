@@ -29,8 +29,8 @@ from typing import Literal, Sequence
 
 import numpy as np
 
-from models.dampers import DamperBatch, DamperSpec, DualRateDamper, FourWayDamper, TableDamper, damper_force
-from roads.errors import InputError
+from damperopt.models.dampers import DamperBatch, DamperSpec, DualRateDamper, FourWayDamper, TableDamper, damper_force
+from damperopt.errors import InputError
 
 __all__ = [
     "PEAK_COLUMNS", "LOOP_COLUMNS", "MIN_STROKES", "DynoData", "DamperFit",

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.linear import LinearModel
-from models.ride import G_ACC
-from roads.errors import InputError
+from damperopt.models.linear import LinearModel
+from damperopt.models.ride import G_ACC
+from damperopt.errors import InputError
 
 __all__ = [
     "EighthCar", "eighth_car", "static_deflection", "natural_frequency", "critical_damping",

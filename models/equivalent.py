@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.linear import lyapunov_rms, spectral_rms
-from models.ride import OUTPUT_KINDS, RideModel, state_space
-from roads.errors import InputError
+from damperopt.models.linear import lyapunov_rms, spectral_rms
+from damperopt.models.ride import OUTPUT_KINDS, RideModel, state_space
+from damperopt.errors import InputError
 
 __all__ = ["EquivalentResult", "equivalent_damping", "equivalent_linearisation"]
 

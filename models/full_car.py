@@ -96,10 +96,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from models.integrate import discretise, integrate
-from models.ride import G_ACC, DamperTable
-from models.tyres import TyreLateral
-from roads.errors import InputError
+from damperopt.models.integrate import discretise, integrate
+from damperopt.models.ride import G_ACC, DamperTable
+from damperopt.models.tyres import TyreLateral
+from damperopt.errors import InputError
 
 __all__ = ["WHEELS", "FullCar", "full_car_from_vehicle", "FullCarRun", "simulate_full_car", "OUTPUTS",
            "required_handling_keys", "static_loads", "step_rule"]
@@ -193,7 +193,7 @@ def static_loads(p: dict, g: float = G_ACC) -> np.ndarray:
 
 
 def _as_list(vehicles):
-    from models.vehicle import Vehicle
+    from damperopt.models.vehicle import Vehicle
     return [vehicles] if isinstance(vehicles, Vehicle) else list(vehicles)
 
 
@@ -240,9 +240,9 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
         A key the model needs is missing, a non-physical value (a static tyre load
         <= 0, a roll stiffness that cannot hold the body against gravity).
     """
-    from models.dampers import DamperBatch
-    from models.quarter_car import reference_damping
-    from models.vehicle import require_fields
+    from damperopt.models.dampers import DamperBatch
+    from damperopt.models.quarter_car import reference_damping
+    from damperopt.models.vehicle import require_fields
 
     if not (np.isfinite(speed) and speed > 0):
         raise InputError(f"speed = {speed!r}: must be > 0 [m/s]", field="speed")
@@ -318,7 +318,7 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
     p["damper_unique"] = unique
     if common_reference:
         # fixed by the corner alone, never by the other members of the batch
-        from models.vehicle import corner_sprung_mass
+        from damperopt.models.vehicle import corner_sprung_mass
 
         msc = np.array([[corner_sprung_mass(v, a) for a in ("front", "front", "rear", "rear")] for v in vs])
         c0 = REFERENCE_DAMPING_RATIO * 2.0 * np.sqrt(p["kw"] * p["mr"] ** 2 * msc)

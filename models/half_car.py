@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.ride import G_ACC, RideModel, check_physical
-from roads.errors import InputError
+from damperopt.models.ride import G_ACC, RideModel, check_physical
+from damperopt.errors import InputError
 
 __all__ = ["AeroDerivatives", "half_car", "aero_forces"]
 
@@ -172,9 +172,9 @@ def half_car_from_vehicle(vehicles, speed: float = 0.0, aero_derivatives: dict |
     :class:`AeroDerivatives` other than ``cl_a``, ``balance_front``, ``air_density``)
     linearise the vehicle's ``aero`` block about its static ride height.
     """
-    from models.dampers import DamperBatch
-    from models.quarter_car import _as_list, corner_parameters, reference_damping
-    from models.vehicle import require_fields
+    from damperopt.models.dampers import DamperBatch
+    from damperopt.models.quarter_car import _as_list, corner_parameters, reference_damping
+    from damperopt.models.vehicle import require_fields
 
     vs = _as_list(vehicles)
     for v in vs:

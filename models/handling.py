@@ -30,11 +30,11 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from models.full_car import WHEELS, full_car_from_vehicle, simulate_full_car
-from models.ride import G_ACC
-from models.tyres import TyreLateral
-from roads.errors import InputError
-from roads.spec import Spec, parse
+from damperopt.models.full_car import WHEELS, full_car_from_vehicle, simulate_full_car
+from damperopt.models.ride import G_ACC
+from damperopt.models.tyres import TyreLateral
+from damperopt.errors import InputError
+from damperopt.spec import Spec, parse
 
 __all__ = ["Skidpad", "StepSteer", "RampSteer", "PulseSteer", "SineSweep", "FullStraightLine",
            "HANDLING_KINDS", "parse_handling_scenario", "run_full_car_scenario", "steady_state_cornering",
@@ -128,13 +128,13 @@ def parse_handling_scenario(data: Any, where: str = "scenario"):
                          field=f"{where}.kind")
     spec = parse(HANDLING_KINDS[kind], data, where)
     if spec.road is not None:
-        from roads.profile import parse_road
+        from damperopt.roads.profile import parse_road
         parse_road(spec.road, f"{where}.road")
     return spec
 
 
 def _vehicles(vehicles):
-    from models.vehicle import Vehicle
+    from damperopt.models.vehicle import Vehicle
     return [vehicles] if isinstance(vehicles, Vehicle) else list(vehicles)
 
 
@@ -219,7 +219,7 @@ def steady_state_cornering(car, lateral_acceleration: float, curvature: float, g
         sub = TyreLateral(*(np.asarray(getattr(ty, f))[[i, j]] for f in ty.__dataclass_fields__))
         fzp = fz[[i, j]]
         cap = sub.peak_force(fzp)
-        from models.tyres import peak_slip_angle
+        from damperopt.models.tyres import peak_slip_angle
         amax = peak_slip_angle(sub, np.maximum(fzp, 1.0))
         amax = float(np.min(np.where(np.isfinite(amax), amax, 0.5)))
         amax = min(amax, 0.5)
@@ -257,7 +257,7 @@ class _Window:
     """Accumulates ride metrics (via :class:`models.metrics.RideAccumulator`) and means."""
 
     def __init__(self, car, k_start: int, k_end: int | None = None):
-        from models.metrics import RideAccumulator
+        from damperopt.models.metrics import RideAccumulator
         self.car, self.k_start, self.k_end = car, k_start, k_end
         self.ride = RideAccumulator(car.batch, WHEELS, car.p["fz0"])
         self.sums = {k: np.zeros(car.batch) for k in _KEEP_MEANS}
@@ -280,7 +280,7 @@ class _Window:
         self.n += j1 - j0
 
     def metrics(self, member: int) -> dict:
-        from models.metrics import ride_metrics
+        from damperopt.models.metrics import ride_metrics
         res = self.ride.result()
         res["wheels"] = WHEELS
         out = ride_metrics(res, member)
@@ -301,8 +301,8 @@ class _Window:
 def _road_velocity(spec_road, speed, t, wheelbase, path=None, tracks=(None, None)):
     if spec_road is None:
         return None
-    from roads.profile import generate, parse_road
-    from roads.wheel_input import wheel_inputs
+    from damperopt.roads.profile import generate, parse_road
+    from damperopt.roads.wheel_input import wheel_inputs
     road = generate(parse_road(spec_road, "scenario.road"))
     w = wheel_inputs(road, speed, t, wheelbase=wheelbase, start=float(road.x[0]), path=path,
                      track_front=tracks[0], track_rear=tracks[1])
@@ -314,7 +314,7 @@ def _road_velocity(spec_road, speed, t, wheelbase, path=None, tracks=(None, None
 def straight_line(vehicles, spec: FullStraightLine) -> list:
     """Ride metrics of the full car on a straight two-track road (rear delayed)."""
     vs = _vehicles(vehicles)
-    from roads.profile import generate, parse_road
+    from damperopt.roads.profile import generate, parse_road
     road = generate(parse_road(spec.road, "scenario.road"))
     wb = float(vs[0].wheelbase) if vs[0].wheelbase else 0.0
     reach = float(road.x[-1] - road.x[0]) - wb
@@ -332,7 +332,7 @@ def straight_line(vehicles, spec: FullStraightLine) -> list:
 
 
 def _skidpad_one(vs, spec: Skidpad, direction: str, radius: float, speed: float) -> list:
-    from roads.skidpad import SkidpadPath
+    from damperopt.roads.skidpad import SkidpadPath
     ay = speed**2 / radius
     sgn = 1.0 if direction == "counterclockwise" else -1.0
     kappa = sgn / radius
@@ -398,8 +398,8 @@ def skidpad(vehicles, spec: Skidpad) -> dict:
         speed and lateral acceleration.
     """
     vs = _vehicles(vehicles)
-    from models.full_car import required_handling_keys
-    from models.vehicle import require_fields
+    from damperopt.models.full_car import required_handling_keys
+    from damperopt.models.vehicle import require_fields
     for v in vs:
         require_fields(v, required_handling_keys(), "the skidpad scenario")
     given = [k for k in ("radius", "speed", "lateral_acceleration") if getattr(spec, k) is not None]
@@ -451,9 +451,9 @@ def steer_input(spec, step: float) -> np.ndarray:
 
 def step_steer(vehicles, spec, keep_traces: bool = False) -> list:
     """Step, ramp, pulse steer or sine sweep on a flat (or given) road; metrics per member."""
-    from models import iso7401
-    from models.full_car import required_handling_keys
-    from models.vehicle import require_fields
+    from damperopt.models import iso7401
+    from damperopt.models.full_car import required_handling_keys
+    from damperopt.models.vehicle import require_fields
     vs = _vehicles(vehicles)
     for v in vs:
         require_fields(v, required_handling_keys(), f"the {spec.kind} scenario")

@@ -26,7 +26,7 @@ residual adds a spurious growth rate of about ``h * omega_nl**2 / 4`` [1/s] that
 model's own damping must absorb (it does for short contacts such as lift-off and
 bump-stop strikes), and the step becomes useless beyond ``h * omega_nl ~ 2``. The rule used: ``h <= 0.2 / omega_nl`` is recommended
 (:func:`models.ride.step_rule`), ``h > 2 / omega_nl`` is rejected, and a run that
-diverges or turns non-finite raises :class:`~roads.errors.InputError` with a
+diverges or turns non-finite raises :class:`~damperopt.errors.InputError` with a
 suggested step. For a Formula Student corner (kt 124.5 kN/m, mu 8.5 kg) the rule
 gives 1.6 ms; 1 ms is the default.
 
@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["Discrete", "discretise", "integrate"]
 

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["MILLIKEN_LIMITS", "time_origin", "step_response_metrics", "step_steer_metrics",
            "pulse_response_metrics", "sweep_response"]

@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = [
     "LinearModel",
@@ -350,7 +350,7 @@ def road_velocity_psd(frequency, speed, gd_n0=None, waviness=2.0, c=None):
     -----
     :math:`S_{\\dot z}(f) = (2\\pi f)^2\\,S(f/v)/v` [3]_.
     """
-    from roads.iso8608 import c_to_gd_n0, psd
+    from damperopt.roads.iso8608 import c_to_gd_n0, psd
 
     f = np.asarray(frequency, float)
     if gd_n0 is None:

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.linear import LinearModel
-from models.ride import G_ACC, RideModel, check_physical, state_space
+from damperopt.models.linear import LinearModel
+from damperopt.models.ride import G_ACC, RideModel, check_physical, state_space
 
 __all__ = ["quarter_car", "quarter_car_state_space", "nowlan_matrix", "reference_damping"]
 
@@ -70,7 +70,7 @@ def quarter_car(sprung_mass, unsprung_mass, spring_rate, motion_ratio, damping, 
     nb = ms.shape[0]
     col = lambda a: np.ascontiguousarray(a.reshape(nb, 1))  # noqa: E731
     if np.any(~(ms > 0)):
-        from roads.errors import InputError
+        from damperopt.errors import InputError
         raise InputError(f"{corner}.corner_sprung_mass = {float(ms[~(ms > 0)][0])!r}: must be > 0 [kg]",
                          field=f"{corner}.corner_sprung_mass")
     rest = 0.0 if damper is None else np.asarray(damper.force(np.zeros(nb)), float)
@@ -141,7 +141,7 @@ def reference_damping(damper, size: int, v_ref: float = 0.1) -> np.ndarray:
 
 
 def _as_list(vehicles):
-    from models.vehicle import Vehicle
+    from damperopt.models.vehicle import Vehicle
     return [vehicles] if isinstance(vehicles, Vehicle) else list(vehicles)
 
 
@@ -161,8 +161,8 @@ def corner_parameters(vehicles, axle: str) -> dict:
     InputError
         A key the model needs is missing (named by its path).
     """
-    from models.dampers import DamperBatch
-    from models.vehicle import corner_sprung_mass, require_fields
+    from damperopt.models.dampers import DamperBatch
+    from damperopt.models.vehicle import corner_sprung_mass, require_fields
 
     vs = _as_list(vehicles)
     rows = []

@@ -37,10 +37,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.integrate import discretise, integrate
-from models.linear import LinearModel
-from models.metrics import RideAccumulator
-from roads.errors import InputError
+from damperopt.models.integrate import discretise, integrate
+from damperopt.models.linear import LinearModel
+from damperopt.models.metrics import RideAccumulator
+from damperopt.errors import InputError
 
 __all__ = ["RideModel", "state_space", "OUTPUT_KINDS", "residual_function", "check_physical", "G_ACC",
            "step_rule", "simulate", "RideResult", "DamperTable"]

@@ -15,8 +15,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from roads.errors import InputError
-from roads.spec import Spec, parse
+from damperopt.errors import InputError
+from damperopt.spec import Spec, parse
 
 __all__ = ["StraightLine", "BumpScenario", "SCENARIO_KINDS", "parse_scenario", "run_scenario", "RIDE_MODELS"]
 
@@ -65,14 +65,14 @@ def parse_scenario(data: Any, where: str = "scenario"):
         raise InputError(f"{where}.kind = {kind!r}: must be one of {', '.join(SCENARIO_KINDS)}",
                          field=f"{where}.kind")
     spec = parse(SCENARIO_KINDS[kind], data, where)
-    from roads.profile import parse_road
+    from damperopt.roads.profile import parse_road
     parse_road(spec.road, f"{where}.road")
     return spec
 
 
 def _wheel_heights(scenario, wheelbase: float, base_dir=None):
-    from roads.profile import generate, parse_road
-    from roads.wheel_input import wheel_inputs
+    from damperopt.roads.profile import generate, parse_road
+    from damperopt.roads.wheel_input import wheel_inputs
 
     road = generate(parse_road(scenario.road, "scenario.road"), base_dir=base_dir)
     reach = float(road.x[-1] - road.x[0]) - wheelbase
@@ -103,10 +103,10 @@ def run_scenario(vehicle, scenario, model: str = "quarter", corner: str = "front
         ``model``, ``scenario`` (kind), ``metrics`` keyed by wheel (``front``/``rear``),
         and ``result`` (the :class:`~models.ride.RideResult`).
     """
-    from models.half_car import half_car_from_vehicle
-    from models.metrics import ride_metrics
-    from models.quarter_car import quarter_car_from_vehicle
-    from models.ride import simulate
+    from damperopt.models.half_car import half_car_from_vehicle
+    from damperopt.models.metrics import ride_metrics
+    from damperopt.models.quarter_car import quarter_car_from_vehicle
+    from damperopt.models.ride import simulate
 
     sc = parse_scenario(scenario)
     if model not in RIDE_MODELS:
@@ -128,7 +128,7 @@ def run_scenario(vehicle, scenario, model: str = "quarter", corner: str = "front
     res = simulate(rm, zr, sc.step, settle=settle, keep_traces=keep_traces or is_bump)
     metrics = ride_metrics(res.metrics)
     if is_bump:
-        from models.bump import response_metrics
+        from damperopt.models.bump import response_metrics
         body = res.traces[rm.body_names[0]][:, 0]
         moving = np.nonzero(np.abs(zr - zr[0]).max(axis=-1) > 0)[0]
         t0 = float(t[moving[0]]) if moving.size else 0.0

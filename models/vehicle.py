@@ -24,9 +24,9 @@ import pydantic
 import yaml
 from pydantic import Field
 
-from models.dampers import DAMPER_MODELS, DamperSpec, parse_damper
-from roads.errors import InputError
-from roads.spec import Spec, load_document, parse
+from damperopt.models.dampers import DAMPER_MODELS, DamperSpec, parse_damper
+from damperopt.errors import InputError
+from damperopt.spec import Spec, load_document, parse
 
 __all__ = [
     "Inertia", "Aero", "BumpStop", "LateralTyre", "Tyre", "Axle", "Vehicle",

@@ -30,10 +30,10 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from models.quarter_car import quarter_car_from_vehicle
-from models.ride import state_space
-from optimizer.evaluate import searched_damper
-from roads.errors import InputError
+from damperopt.models.quarter_car import quarter_car_from_vehicle
+from damperopt.models.ride import state_space
+from damperopt.optimizer.evaluate import searched_damper
+from damperopt.errors import InputError
 
 __all__ = ["casadi_solver", "smooth_force_ca", "SMOOTH_WIDTH"]
 
@@ -93,7 +93,7 @@ def _rollout_terms(job, base, axle, scenario):
     """
     from dataclasses import replace
 
-    from models.scenarios import _wheel_heights, parse_scenario
+    from damperopt.models.scenarios import _wheel_heights, parse_scenario
 
     sc = parse_scenario(scenario.scenario_data())
     if sc.kind != "straight_line":

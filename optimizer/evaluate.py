@@ -20,11 +20,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from models.dampers import DualRateDamper, FourWayDamper, LinearDamper, parse_damper, to_dual_rate, to_four_way
-from models.vehicle import Vehicle
-from optimizer.jobs import Job, JobScenario
-from optimizer.search import Evaluation
-from roads.errors import InputError
+from damperopt.models.dampers import DualRateDamper, FourWayDamper, LinearDamper, parse_damper, to_dual_rate, to_four_way
+from damperopt.models.vehicle import Vehicle
+from damperopt.optimizer.jobs import Job, JobScenario
+from damperopt.optimizer.search import Evaluation
+from damperopt.errors import InputError
 
 __all__ = ["Problem", "problems_for", "searched_damper", "vehicle_with", "vehicles_for", "scenario_batch", "make_simulate",
            "evaluate_vehicles", "evaluate_json", "evaluator_json"]
@@ -137,7 +137,7 @@ def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job,
         ``axles`` (quarter car: one wheel per axle, named by the axle; full car: FL, FR
         for front, RL, RR for rear), plus ``handling`` for handling scenarios.
     """
-    from models.scenarios import run_scenario
+    from damperopt.models.scenarios import run_scenario
 
     vehicles = list(vehicles)
     data = scenario.scenario_data()
@@ -168,7 +168,7 @@ def _full_car_batch(vehicles, data: dict, axles, traces: bool) -> dict:
     wheel of one direction is the inner of the other). A run in which the car slid
     is flagged in ``slid``.
     """
-    from models.handling import run_full_car_scenario
+    from damperopt.models.handling import run_full_car_scenario
 
     out = run_full_car_scenario(vehicles, data, keep_traces=traces)["results"]
     runs = list(out.values()) if isinstance(out, dict) else [out]
@@ -220,7 +220,7 @@ def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[V
     if "slid" in res:
         add(res["slid"].astype(float), f"{scenario.name}: the car slid (the tyres cannot hold the circle)")
     if scenario.kind == "step_steer" and scenario.role == "constraint" and "step_steer" in res:
-        from optimizer.jobs import StepSteerLimits
+        from damperopt.optimizer.jobs import StepSteerLimits
 
         lim = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
         ss = res["step_steer"]
@@ -258,7 +258,7 @@ def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple, traces: boo
     """:func:`evaluate_vehicles` on JSON arguments: the form joblib ships to workers and caches on."""
     import json as _json
 
-    from models.vehicle import parse_vehicle
+    from damperopt.models.vehicle import parse_vehicle
 
     job = Job.model_validate_json(job_json)
     vehicles = [parse_vehicle(_json.loads(v)) for v in vehicles_json]

@@ -16,11 +16,11 @@ from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from models.iso7401 import MILLIKEN_LIMITS
-from models.vehicle import Vehicle, load_vehicle, parse_vehicle
-from optimizer.revalving import DEFAULT_VELOCITIES
-from roads.errors import InputError
-from roads.spec import Spec, load_document, parse
+from damperopt.models.iso7401 import MILLIKEN_LIMITS
+from damperopt.models.vehicle import Vehicle, load_vehicle, parse_vehicle
+from damperopt.optimizer.revalving import DEFAULT_VELOCITIES
+from damperopt.errors import InputError
+from damperopt.spec import Spec, load_document, parse
 
 __all__ = ["Job", "JobScenario", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
            "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS"]
@@ -85,7 +85,7 @@ class SearchSpec(Spec):
 
     @model_validator(mode="after")
     def _params(self):
-        from optimizer.search import METHODS
+        from damperopt.optimizer.search import METHODS
 
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r}: unknown method; allowed: {', '.join(METHODS)}")
@@ -193,8 +193,8 @@ class Job(Spec):
 
 def _check_semantics(job: Job) -> None:
     """Checks that need the vehicle and the scenario specs."""
-    from models.handling import parse_handling_scenario
-    from models.scenarios import parse_scenario
+    from damperopt.models.handling import parse_handling_scenario
+    from damperopt.models.scenarios import parse_scenario
 
     vehicle = job.vehicle_spec()
     for i, s in enumerate(job.scenarios):

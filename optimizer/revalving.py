@@ -20,9 +20,9 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from models.dampers import DamperSpec, damper_force
-from optimizer.windows import Interval, box_corners
-from roads.errors import InputError
+from damperopt.models.dampers import DamperSpec, damper_force
+from damperopt.optimizer.windows import Interval, box_corners
+from damperopt.errors import InputError
 
 __all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "revalving_from_dict", "CSV_COLUMNS"]
 

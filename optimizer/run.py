@@ -19,13 +19,13 @@ from typing import Callable
 
 import numpy as np
 
-from models.damping import critical_damping
-from models.vehicle import Vehicle, corner_sprung_mass
-from optimizer.evaluate import Problem, _violations, evaluator_json, make_simulate, problems_for, searched_damper, vehicle_with
-from optimizer.jobs import Job, count_evaluations, spec_hash
-from optimizer.revalving import RevalvingSpec, axle_revalving
-from optimizer.search import Evaluator, get_method
-from optimizer.windows import AxleWindow, coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
+from damperopt.models.damping import critical_damping
+from damperopt.models.vehicle import Vehicle, corner_sprung_mass
+from damperopt.optimizer.evaluate import Problem, _violations, evaluator_json, make_simulate, problems_for, searched_damper, vehicle_with
+from damperopt.optimizer.jobs import Job, count_evaluations, spec_hash
+from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving
+from damperopt.optimizer.search import Evaluator, get_method
+from damperopt.optimizer.windows import AxleWindow, coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
 
 __all__ = ["run_job", "package_version", "JobFailed"]
 
@@ -118,7 +118,7 @@ def _method_options(job: Job, problem: Problem, base: Vehicle) -> dict:
     opts = dict(job.search.options)
     opts["counts"] = [job.search.grid.get(p, 1) for p in (n.split(".", 1)[1] for n in problem.names)]
     if job.search.method == "casadi":
-        from optimizer.casadi_qc import casadi_solver
+        from damperopt.optimizer.casadi_qc import casadi_solver
 
         opts["casadi_solver"] = casadi_solver(job, base, problem)
     return opts
@@ -161,7 +161,7 @@ def run_job(job: Job, out_dir: str | Path | None = None, progress: Callable[[int
         from dask.distributed import Client
 
         if not scheduler:
-            from roads.errors import InputError
+            from damperopt.errors import InputError
 
             raise InputError("backend = 'dask': give the scheduler address (--scheduler tcp://host:8786)")
         with Client(scheduler), joblib.parallel_config(backend="dask"):
@@ -391,7 +391,7 @@ def _run(job, out_dir, progress, n_jobs, backend, cache_dir, plots) -> dict:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         if plots:
-            from optimizer.plots.results import write_result_plots
+            from damperopt.optimizer.plots.results import write_result_plots
 
             artifacts.extend(write_result_plots(out, job, base, rec_vehicle, lines, result, base_raw, rec_raw))
         _write_atomic(out / "revalving.csv", revalving.to_csv())

@@ -31,7 +31,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import OptimizeResult
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["Evaluation", "Evaluator", "SearchResult", "METHODS", "get_method", "grid_points"]
 

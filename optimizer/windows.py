@@ -30,7 +30,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["Interval", "AxleWindow", "envelope", "shrink_to_feasible", "coefficient_ranges",
            "damping_ratio_ranges", "box_corners"]

@@ -11,7 +11,7 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import Field
 
-from roads.spec import Spec
+from damperopt.spec import Spec
 
 __all__ = ["StepEvent", "BumpEvent", "PotholeEvent", "Event", "event_height", "apply_events"]
 

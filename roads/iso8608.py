@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["N0", "RoughnessClass", "CLASSES", "class_gd_n0", "classify", "psd", "psd_band_integral", "c_to_gd_n0"]
 

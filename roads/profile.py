@@ -16,12 +16,12 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
 
-from roads.coherence import isotropic_coherency
-from roads.errors import InputError
-from roads.events import Event, apply_events
-from roads.iso8608 import CLASSES, c_to_gd_n0, class_gd_n0
-from roads.spec import Spec, parse
-from roads.synthesis import synthesize_two_tracks
+from damperopt.roads.coherence import isotropic_coherency
+from damperopt.errors import InputError
+from damperopt.roads.events import Event, apply_events
+from damperopt.roads.iso8608 import CLASSES, c_to_gd_n0, class_gd_n0
+from damperopt.spec import Spec, parse
+from damperopt.roads.synthesis import synthesize_two_tracks
 
 __all__ = [
     "IsoRoad", "PsdRoad", "FlatRoad", "CsvRoad", "RoadSpec", "Road",

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import welch
 
-from roads.errors import InputError
-from roads.iso8608 import N0, classify, psd, psd_band_integral
-from roads.profile import Road
+from damperopt.errors import InputError
+from damperopt.roads.iso8608 import N0, classify, psd, psd_band_integral
+from damperopt.roads.profile import Road
 
 __all__ = ["PsdCheck", "OctaveBand", "psd_check", "welch_psd", "fit_power_law"]
 

@@ -31,7 +31,7 @@ from typing import Literal
 
 import numpy as np
 
-from roads.errors import InputError, require
+from damperopt.errors import InputError, require
 
 __all__ = ["FS_SKIDPAD", "SkidpadPath", "wheel_radii"]
 

@@ -33,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from roads.iso8608 import psd_band_integral
+from damperopt.roads.iso8608 import psd_band_integral
 
 __all__ = ["line_variances", "synthesize_two_tracks"]
 

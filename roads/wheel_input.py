@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from roads.errors import InputError, require
-from roads.profile import Road
-from roads.skidpad import SkidpadPath
+from damperopt.errors import InputError, require
+from damperopt.roads.profile import Road
+from damperopt.roads.skidpad import SkidpadPath
 
 __all__ = ["WheelInputs", "WHEELS", "wheel_inputs", "lowpass_profile", "max_time_step"]
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from models.analysis import ANALYSE_MODELS, analyse_vehicle
-from models.vehicle import load_vehicle
+from damperopt.models.analysis import ANALYSE_MODELS, analyse_vehicle
+from damperopt.models.vehicle import load_vehicle
 
 
 def add_parser(sub) -> None:

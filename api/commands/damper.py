@@ -43,9 +43,9 @@ def add_parser(sub) -> None:
 
 def show_axle(vehicle, axle: str) -> dict:
     """The ``damper show`` summary of one axle, as a JSON-ready dict."""
-    from models.dampers import damper_force
-    from models.damping import corner_damping
-    from models.vehicle import corner_sprung_mass
+    from damperopt.models.dampers import damper_force
+    from damperopt.models.damping import corner_damping
+    from damperopt.models.vehicle import corner_sprung_mass
 
     a = getattr(vehicle, axle)
     ms = corner_sprung_mass(vehicle, axle)
@@ -74,8 +74,8 @@ def show_axle(vehicle, axle: str) -> dict:
 
 
 def run_show(args: argparse.Namespace) -> int:
-    from models.vehicle import load_vehicle
-    from roads.errors import InputError
+    from damperopt.models.vehicle import load_vehicle
+    from damperopt.errors import InputError
 
     vehicle = load_vehicle(args.vehicle, args.set)
     axles = args.axle or [a for a in ("front", "rear") if getattr(vehicle, a) is not None]
@@ -110,13 +110,13 @@ def run_show(args: argparse.Namespace) -> int:
 
 
 def run_fit(args: argparse.Namespace) -> int:
-    from models.dyno import fit_damper, read_dyno
+    from damperopt.models.dyno import fit_damper, read_dyno
 
     data = read_dyno(args.dyno)
     kwargs = {}
     if args.digressive_above is not None:
         if args.model != "table":
-            from roads.errors import InputError
+            from damperopt.errors import InputError
 
             raise InputError("--digressive-above: only with --model table", field="--digressive-above")
         kwargs["digressive_above"] = args.digressive_above
@@ -125,7 +125,7 @@ def run_fit(args: argparse.Namespace) -> int:
     if args.out:
         Path(args.out).write_text(yaml.safe_dump({"damper": params}, sort_keys=False), encoding="utf-8")
     if args.plot:
-        from optimizer.plots.dampers import plot_fit
+        from damperopt.optimizer.plots.dampers import plot_fit
 
         plot_fit(data, fit, args.plot)
     if args.json:

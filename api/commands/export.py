@@ -7,8 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from optimizer.revalving import revalving_from_dict
-from roads.errors import InputError
+from damperopt.optimizer.revalving import revalving_from_dict
+from damperopt.errors import InputError
 
 
 def add_parser(sub) -> None:

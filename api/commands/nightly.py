@@ -25,7 +25,7 @@ import time
 import uuid
 from pathlib import Path
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 DATE_RE = re.compile(r"\d{4}-\d{2}-\d{2}")
 JOB_SUFFIXES = (".yaml", ".yml", ".json")
@@ -98,7 +98,7 @@ def _index_md(index: dict) -> str:
 
 
 def _write_index(day_dir: Path, index: dict) -> None:
-    from api.jobspec import write_json_atomic, write_text_atomic
+    from damperopt.api.jobspec import write_json_atomic, write_text_atomic
 
     counts = {k: 0 for k in ("succeeded", "skipped", "failed", "invalid")}
     for e in index["jobs"]:
@@ -109,9 +109,9 @@ def _write_index(day_dir: Path, index: dict) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from api.jobspec import JOB_MODULE, finite, fsync_dir, fsync_tree, job_module, safe_name, write_json_atomic
-    from api.settings import load_settings
-    from roads.spec import load_document
+    from damperopt.api.jobspec import JOB_MODULE, finite, fsync_dir, fsync_tree, job_module, safe_name, write_json_atomic
+    from damperopt.api.settings import load_settings
+    from damperopt.spec import load_document
 
     settings = load_settings(backend=args.backend, scheduler=args.scheduler)
     jobs_dir: Path = args.jobs_dir
@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
         shutil.rmtree(stale, ignore_errors=True)
 
     mod = job_module(JOB_MODULE)
-    run_job = getattr(mod, "run_job", None) or __import__("optimizer.run", fromlist=["run_job"]).run_job
+    run_job = getattr(mod, "run_job", None) or __import__("damperopt.optimizer.run", fromlist=["run_job"]).run_job
     known = known_results(results)
     index = {"date": date, "jobs_dir": str(jobs_dir), "started_at": dt.datetime.now(dt.timezone.utc).isoformat(),
              "finished_at": None, "jobs": []}
@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
             progress = None
             if not args.quiet:
                 try:
-                    from api.progress import ProgressBar
+                    from damperopt.api.progress import ProgressBar
 
                     progress = ProgressBar()
                 except ImportError:  # pragma: no cover

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from api.progress import ProgressBar
-from optimizer.jobs import load_job
-from optimizer.run import run_job
+from damperopt.api.progress import ProgressBar
+from damperopt.optimizer.jobs import load_job
+from damperopt.optimizer.run import run_job
 
 
 def add_parser(sub) -> None:
@@ -45,7 +45,7 @@ def format_windows(result: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     job = load_job(args.job_file)
     if args.workers < 1:
-        from roads.errors import InputError
+        from damperopt.errors import InputError
 
         raise InputError(f"--workers = {args.workers}: must be >= 1")
     out = Path(args.out) if args.out else Path("results") / job.name

@@ -7,9 +7,9 @@ import json
 import sys
 from pathlib import Path
 
-from roads.profile import generate, write_csv
-from roads.psd_check import psd_check
-from roads.spec import load_document
+from damperopt.roads.profile import generate, write_csv
+from damperopt.roads.psd_check import psd_check
+from damperopt.spec import load_document
 
 
 def add_parser(sub) -> None:
@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
         write_csv(road, args.out)
     check = psd_check(road)
     if args.plot:
-        from optimizer.plots.roads import plot_psd_check
+        from damperopt.optimizer.plots.roads import plot_psd_check
 
         plot_psd_check(check, args.plot, title=f"PSD check: {Path(args.road_file).name}")
     if args.json:

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from models.scenarios import RIDE_MODELS, run_scenario
-from models.vehicle import load_vehicle
-from roads.spec import load_document
+from damperopt.models.scenarios import RIDE_MODELS, run_scenario
+from damperopt.models.vehicle import load_vehicle
+from damperopt.spec import load_document
 
 
 def add_parser(sub) -> None:
@@ -55,8 +55,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_full(args, vehicle, doc) -> int:
     """``--model full``: the full-car scenarios of models.handling (issue 5)."""
-    from models.handling import simulate_metrics
-    from roads.errors import InputError
+    from damperopt.models.handling import simulate_metrics
+    from damperopt.errors import InputError
 
     out = simulate_metrics(vehicle, doc, keep_traces=bool(args.out))
     traces = out.pop("traces", None)

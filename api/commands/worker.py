@@ -20,10 +20,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from api.settings import load_settings
-    from api.store import JobStore
-    from api.worker import Supervisor
-    from roads.errors import InputError
+    from damperopt.api.settings import load_settings
+    from damperopt.api.store import JobStore
+    from damperopt.api.worker import Supervisor
+    from damperopt.errors import InputError
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)

@@ -5,10 +5,10 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 
-from api.deps import JsonBody
-from api.jobspec import finite
-from api.schemas import AnalyseRequest, ErrorOut
-from roads.spec import parse
+from damperopt.api.deps import JsonBody
+from damperopt.api.jobspec import finite
+from damperopt.api.schemas import AnalyseRequest, ErrorOut
+from damperopt.spec import parse
 
 router = APIRouter(prefix="/v1", tags=["analysis"])
 
@@ -23,8 +23,8 @@ router = APIRouter(prefix="/v1", tags=["analysis"])
 def analyse(body: JsonBody):
     # Runs in the thread pool (a plain def route), never on the event loop; an eigen-analysis
     # of at most a half car takes milliseconds.
-    from models.analysis import analyse_vehicle
-    from models.vehicle import load_vehicle
+    from damperopt.models.analysis import analyse_vehicle
+    from damperopt.models.vehicle import load_vehicle
 
     req = parse(AnalyseRequest, body)
     vehicle = load_vehicle(req.vehicle, req.set)

@@ -10,11 +10,11 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Header, HTTPException, Query, Response, status
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
-from api.deps import JsonBody, SettingsDep, StoreDep
-from api.jobspec import finite, load_result, request_hash, validate_job
-from api.schemas import ErrorOut, JobList, JobPublic
-from api.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
-from roads.errors import InputError
+from damperopt.api.deps import JsonBody, SettingsDep, StoreDep
+from damperopt.api.jobspec import finite, load_result, request_hash, validate_job
+from damperopt.api.schemas import ErrorOut, JobList, JobPublic
+from damperopt.api.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
+from damperopt.errors import InputError
 
 router = APIRouter(prefix="/v1/jobs", tags=["jobs"])
 

@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from models.dampers import DamperSpec, damper_force  # noqa: E402
-from models.dyno import DamperFit, DynoData  # noqa: E402
+from damperopt.models.dampers import DamperSpec, damper_force  # noqa: E402
+from damperopt.models.dyno import DamperFit, DynoData  # noqa: E402
 
 __all__ = ["plot_force_velocity", "draw_force_velocity", "plot_fit", "ZETA_LINES"]
 

@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from optimizer.plots.dampers import draw_force_velocity  # noqa: E402
+from damperopt.optimizer.plots.dampers import draw_force_velocity  # noqa: E402
 
 __all__ = ["write_result_plots"]
 
@@ -80,7 +80,7 @@ def _damper_plot(out: Path, base, rec_vehicle, result: dict, axles) -> str:
 
 
 def _histogram(out: Path, base_raw, rec_raw, scenario_name: str) -> str | None:
-    from models.metrics import VELOCITY_BIN_EDGES
+    from damperopt.models.metrics import VELOCITY_BIN_EDGES
 
     if "damper_velocity_histogram" not in base_raw:
         return None

@@ -10,8 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from roads.iso8608 import CLASSES, psd  # noqa: E402
-from roads.psd_check import PsdCheck  # noqa: E402
+from damperopt.roads.iso8608 import CLASSES, psd  # noqa: E402
+from damperopt.roads.psd_check import PsdCheck  # noqa: E402
 
 __all__ = ["plot_psd_check"]
 

@@ -98,7 +98,7 @@ def job_children(job_id: str | None = None) -> list[int]:
             state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
         except OSError:
             continue
-        if state == "Z" or b"api.job_child" not in cmd:
+        if state == "Z" or b"damperopt.api.job_child" not in cmd:
             continue
         if job_id is None or job_id.encode() in cmd:
             pids.append(int(p.name))
@@ -128,7 +128,7 @@ class Proc:
 
     def start(self, wait: bool = True) -> "Proc":
         fh = open(self.log, "ab")
-        self.p = subprocess.Popen([sys.executable, "-m", "api.cli", *self.args], env=self.env, stdout=fh,
+        self.p = subprocess.Popen([sys.executable, "-m", "damperopt.api.cli", *self.args], env=self.env, stdout=fh,
                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, cwd=str(ROOT))
         fh.close()
         if wait and self.port:

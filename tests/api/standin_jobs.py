@@ -11,7 +11,7 @@ import json
 import time
 from pathlib import Path
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 
 class Job(dict):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from api.cli import main
+from damperopt.api.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 VEHICLE = ROOT / "examples" / "ure05e_vehicle.yaml"
@@ -52,8 +52,8 @@ def test_fit_other_models_json(model, capsys):
 
 
 def test_force_velocity_plot(tmp_path):
-    from models.dampers import DualRateDamper
-    from optimizer.plots.dampers import plot_force_velocity
+    from damperopt.models.dampers import DualRateDamper
+    from damperopt.optimizer.plots.dampers import plot_force_velocity
 
     p = tmp_path / "fv.png"
     plot_force_velocity({"old": DualRateDamper(c=11000, e_d=0.27, knee=0.05, c_high=3000),

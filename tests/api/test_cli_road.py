@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from api.cli import main
+from damperopt.api.cli import main
 
 
 def test_road_command_writes_csv_plot_and_check(tmp_path, capsys):
@@ -35,9 +35,9 @@ def test_road_command_json(tmp_path, capsys):
 def test_bad_input_exits_2_without_traceback(tmp_path):
     spec = tmp_path / "bad.yaml"
     spec.write_text("road: {kind: iso8608, class: A, dx: 0.5}\n")
-    proc = subprocess.run([sys.executable, "-m", "api.cli", "road", str(spec)], capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "damperopt.api.cli", "road", str(spec)], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "road.dx = 0.5: too coarse" in proc.stderr and "Traceback" not in proc.stderr
-    proc = subprocess.run([sys.executable, "-m", "api.cli", "road", str(tmp_path / "missing.yaml")],
+    proc = subprocess.run([sys.executable, "-m", "damperopt.api.cli", "road", str(tmp_path / "missing.yaml")],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "file not found" in proc.stderr

@@ -12,9 +12,9 @@ import pytest
 import yaml
 from fastapi.testclient import TestClient
 
-from api.app import create_app
-from api.settings import Settings
-from api.store import JobStatus, JobStore
+from damperopt.api.app import create_app
+from damperopt.api.settings import Settings
+from damperopt.api.store import JobStatus, JobStore
 
 from pathlib import Path
 
@@ -211,7 +211,7 @@ def test_health_and_openapi(app_env):
 
 
 def test_analyse_route_matches_the_cli(app_env, capsys):
-    from api.cli import main
+    from damperopt.api.cli import main
 
     client, _, _ = app_env
     vehicle = yaml.safe_load((EXAMPLES / "ure05e_vehicle.yaml").read_text())

@@ -36,7 +36,7 @@ def test_nightly_on_a_dask_cluster(tmp_path, job_doc, cluster):
     jobs = tmp_path / "jobs"
     jobs.mkdir()
     (jobs / "d1.json").write_text(json.dumps(job_doc(name="d1", grid=4, duration=5.0, length=150.0)))
-    r = subprocess.run([sys.executable, "-m", "api.cli", "nightly", str(jobs), "--results", str(tmp_path / "res"),
+    r = subprocess.run([sys.executable, "-m", "damperopt.api.cli", "nightly", str(jobs), "--results", str(tmp_path / "res"),
                         "--date", "2026-02-01", "--backend", "dask", "--scheduler", address, "--quiet"],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
@@ -54,10 +54,10 @@ def test_service_on_a_dask_cluster(service, helpers, job_doc, cluster):
 
 
 def test_dask_needs_a_scheduler(tmp_path, service):
-    r = subprocess.run([sys.executable, "-m", "api.cli", "nightly", str(tmp_path), "--backend", "dask"],
+    r = subprocess.run([sys.executable, "-m", "damperopt.api.cli", "nightly", str(tmp_path), "--backend", "dask"],
                        cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "DAMPEROPT_SCHEDULER" in r.stderr
     s = service(workers=1, backend="dask", start=False)
-    p = subprocess.run([sys.executable, "-m", "api.cli", *s.args], env=s.env, cwd=ROOT, capture_output=True,
+    p = subprocess.run([sys.executable, "-m", "damperopt.api.cli", *s.args], env=s.env, cwd=ROOT, capture_output=True,
                        text=True, timeout=60)
     assert p.returncode == 2 and "DAMPEROPT_SCHEDULER" in p.stderr and "Traceback" not in p.stderr

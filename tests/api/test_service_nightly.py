@@ -35,7 +35,7 @@ def _jobs_dir(tmp_path: Path, job_doc) -> Path:
 
 
 def _nightly(jobs: Path, results: Path, *extra: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "api.cli", "nightly", str(jobs), "--results", str(results),
+    return subprocess.run([sys.executable, "-m", "damperopt.api.cli", "nightly", str(jobs), "--results", str(results),
                            "--date", DATE, *extra], capture_output=True, text=True, cwd=ROOT, timeout=300)
 
 
@@ -80,7 +80,7 @@ def test_nightly_resumes_after_kill(tmp_path, job_doc):
                                                               duration=5.0, length=150.0)))
     results = tmp_path / "results"
     day = results / DATE
-    p = subprocess.Popen([sys.executable, "-m", "api.cli", "nightly", str(jobs), "--results", str(results),
+    p = subprocess.Popen([sys.executable, "-m", "damperopt.api.cli", "nightly", str(jobs), "--results", str(results),
                           "--date", DATE, "--quiet"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     end = time.monotonic() + 120
     while time.monotonic() < end and not (day / "a1" / "result.json").is_file():

@@ -11,8 +11,8 @@ import threading
 import pytest
 import sqlalchemy as sa
 
-from api.store import (TERMINAL, TRANSITIONS, CancelOutcome, JobStatus, JobStore, TransitionError)
-from roads.errors import InputError
+from damperopt.api.store import (TERMINAL, TRANSITIONS, CancelOutcome, JobStatus, JobStore, TransitionError)
+from damperopt.errors import InputError
 
 S = JobStatus
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from api.settings import Settings
-from api.store import JobStatus, JobStore
-from api.worker import Supervisor
+from damperopt.api.settings import Settings
+from damperopt.api.store import JobStatus, JobStore
+from damperopt.api.worker import Supervisor
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

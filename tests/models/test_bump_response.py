@@ -11,12 +11,12 @@ wheel meets the bump 0.78 s after the front.
 import numpy as np
 import pytest
 
-from models.bump import response_metrics
-from models.eighth_car import step_response
-from models.half_car import half_car
-from models.ride import simulate
-from models.scenarios import parse_scenario, run_scenario
-from models.vehicle import load_vehicle
+from damperopt.models.bump import response_metrics
+from damperopt.models.eighth_car import step_response
+from damperopt.models.half_car import half_car
+from damperopt.models.ride import simulate
+from damperopt.models.scenarios import parse_scenario, run_scenario
+from damperopt.models.vehicle import load_vehicle
 
 # URE05e corner data (seed 002, table 3.1: ms 69.95/69.15 kg, mu 8.5/8.75 kg, k 61000 N/m at the
 # damper, MR 2, kt 124496 N/m); wheelbase 1.6 m and pitch inertia 95 kg m^2 assumed.

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from models.clicks import RT12E_OHLINS_TTX25_LOW_SPEED as RT12E, click_for, coefficient_at, nearest_click
-from models.damping import damping_ratio
-from roads.errors import InputError
+from damperopt.models.clicks import RT12E_OHLINS_TTX25_LOW_SPEED as RT12E, click_for, coefficient_at, nearest_click
+from damperopt.models.damping import damping_ratio
+from damperopt.errors import InputError
 
 
 def test_listed_clicks_reproduce_table():

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import yaml
 
-from models.dampers import parse_damper
-from models.dyno import read_dyno
-from models.vehicle import apply_overrides, parse_vehicle
-from roads.errors import InputError
+from damperopt.models.dampers import parse_damper
+from damperopt.models.dyno import read_dyno
+from damperopt.models.vehicle import apply_overrides, parse_vehicle
+from damperopt.errors import InputError
 
 VEHICLE = yaml.safe_load((Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml").read_text())
 DUAL = {"model": "dual_rate", "c": 3000, "e_d": 0.3, "knee": 0.05, "c_high": 1500}

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from models.dampers import (
+from damperopt.models.dampers import (
     DamperBatch, DualRateDamper, FourWayDamper, LinearDamper, TableDamper, damper_force, damping_rate,
     parse_damper, smooth_damper_force, smooth_error_bound, to_dual_rate, to_four_way, to_table,
 )
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 V = np.linspace(-0.6, 0.6, 4801)
 

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from models.dampers import DualRateDamper, to_four_way
-from models.damping import (
+from damperopt.models.dampers import DualRateDamper, to_four_way
+from damperopt.models.damping import (
     body_frequency, corner_damping, critical_damping, critical_damping_wheel, damping_ratio,
     damping_ratio_wheel, natural_frequency, nowlan_dual_rate, ride_rate, wheel_hop_frequency, wheel_rate,
 )
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 
 def test_ure05e_critical_damping():

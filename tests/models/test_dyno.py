@@ -9,8 +9,8 @@ hold with margin for the fixed seeds used here.
 import numpy as np
 import pytest
 
-from models.dampers import DualRateDamper, FourWayDamper, damper_force, to_four_way
-from models.dyno import extract_peak_points, fit_dual_rate, fit_four_way, fit_table, read_dyno
+from damperopt.models.dampers import DualRateDamper, FourWayDamper, damper_force, to_four_way
+from damperopt.models.dyno import extract_peak_points, fit_dual_rate, fit_four_way, fit_table, read_dyno
 
 FOUR_WAY = FourWayDamper(low_speed_compression=2400, low_speed_rebound=4800, high_speed_compression=800,
                          high_speed_rebound=1500, knee_compression=0.04, knee_rebound=0.06)

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from models.eighth_car import (coulomb_equivalent_damping, coulomb_free_response, eighth_car,
+from damperopt.models.eighth_car import (coulomb_equivalent_damping, coulomb_free_response, eighth_car,
                                eighth_car_state_space, free_response, root_locus, step_response,
                                transmissibility)
-from models.linear import frequency_response, modes
+from damperopt.models.linear import frequency_response, modes
 
 SLUG = 14.5939029  # [kg]
 LBF_IN = 175.126835  # [N/m]

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import models.handling as H
-from models.vehicle import load_vehicle
+import damperopt.models.handling as H
+from damperopt.models.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = {"kind": "straight_line", "speed": 20, "settle": 1.0, "duration": 6.0,

@@ -4,7 +4,7 @@
 import json
 from pathlib import Path
 
-from api.cli import main
+from damperopt.api.cli import main
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml"
 

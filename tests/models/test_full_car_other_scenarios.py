@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models.handling import parse_handling_scenario, step_steer, straight_line
-from models.vehicle import load_vehicle
+from damperopt.models.handling import parse_handling_scenario, step_steer, straight_line
+from damperopt.models.vehicle import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml"
 

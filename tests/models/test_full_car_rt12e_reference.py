@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from models.handling import parse_handling_scenario, step_steer
-from models.vehicle import load_vehicle
+from damperopt.models.handling import parse_handling_scenario, step_steer
+from damperopt.models.vehicle import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "rt12e_vehicle.yaml"
 

@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models.full_car import WHEELS, full_car_from_vehicle, simulate_full_car
-from models.handling import parse_handling_scenario, skidpad, step_steer
-from models.vehicle import load_vehicle
+from damperopt.models.full_car import WHEELS, full_car_from_vehicle, simulate_full_car
+from damperopt.models.handling import parse_handling_scenario, skidpad, step_steer
+from damperopt.models.vehicle import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml"
 G = 9.80665

@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models.handling import parse_handling_scenario, skidpad, step_steer
-from models.vehicle import load_vehicle
-from roads.errors import InputError
+from damperopt.models.handling import parse_handling_scenario, skidpad, step_steer
+from damperopt.models.vehicle import load_vehicle
+from damperopt.errors import InputError
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml"
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from models.bump import response_metrics
-from models.half_car import AeroDerivatives, aero_forces, half_car
-from models.linear import modes
-from models.ride import simulate, state_space
+from damperopt.models.bump import response_metrics
+from damperopt.models.half_car import AeroDerivatives, aero_forces, half_car
+from damperopt.models.linear import modes
+from damperopt.models.ride import simulate, state_space
 
 
 def corner(**kw):

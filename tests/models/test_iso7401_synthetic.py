@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from models.iso7401 import (MILLIKEN_LIMITS, pulse_response_metrics, step_response_metrics,
+from damperopt.models.iso7401 import (MILLIKEN_LIMITS, pulse_response_metrics, step_response_metrics,
                             step_steer_metrics, time_origin)
 
 H = 1e-4

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from models.half_car import half_car
-from models.linear import (lyapunov_rms, modes, pade_delay, road_velocity_psd, solve_lyapunov, spectral_rms,
+from damperopt.models.half_car import half_car
+from damperopt.models.linear import (lyapunov_rms, modes, pade_delay, road_velocity_psd, solve_lyapunov, spectral_rms,
                            white_road_intensity, with_delayed_input)
-from models.quarter_car import nowlan_matrix, quarter_car, quarter_car_state_space
-from models.ride import state_space
+from damperopt.models.quarter_car import nowlan_matrix, quarter_car, quarter_car_state_space
+from damperopt.models.ride import state_space
 
 NOWLAN_A = np.array([[-16.7, -200, 16.7, 200], [1, 0, 0, 0], [250, 3000, -250, -18000], [0, 0, 1, 0]], float)
 NOWLAN_EIG = np.array([-164.84, -88.23, -6.818 + 12.641j, -6.818 - 12.641j])

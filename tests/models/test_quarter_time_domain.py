@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from models.dampers import DamperBatch
-from models.equivalent import equivalent_linearisation
-from models.linear import lyapunov_rms, road_velocity_psd, spectral_rms, white_road_intensity
-from models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
-from models.ride import simulate
-from roads.profile import generate, parse_road
+from damperopt.models.dampers import DamperBatch
+from damperopt.models.equivalent import equivalent_linearisation
+from damperopt.models.linear import lyapunov_rms, road_velocity_psd, spectral_rms, white_road_intensity
+from damperopt.models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
+from damperopt.models.ride import simulate
+from damperopt.roads.profile import generate, parse_road
 
 SPEED, C_ROAD, STEP = 20.0, 2.0e-7, 1.0e-3
 URE = dict(sprung_mass=69.95, unsprung_mass=8.5, spring_rate=61000.0, motion_ratio=2.0, tyre_rate=124496.0)

@@ -9,7 +9,7 @@ import json
 import pytest
 import yaml
 
-from api.cli import main
+from damperopt.api.cli import main
 
 CORNER = {"spring_rate": 61000.0, "motion_ratio": 2.0, "unsprung_mass": 8.5,
           "tyre": {"vertical_rate": 124496.0}, "damper": {"model": "linear", "c": 3000.0}}

@@ -4,16 +4,16 @@ each row the call and the message it must raise (InputError only)."""
 import numpy as np
 import pytest
 
-from models.analysis import analyse_vehicle
-from models.eighth_car import eighth_car
-from models.equivalent import equivalent_linearisation
-from models.half_car import half_car
-from models.linear import spectral_rms
-from models.quarter_car import quarter_car, quarter_car_state_space
-from models.ride import simulate
-from models.scenarios import parse_scenario, run_scenario
-from models.vehicle import parse_vehicle
-from roads.errors import InputError
+from damperopt.models.analysis import analyse_vehicle
+from damperopt.models.eighth_car import eighth_car
+from damperopt.models.equivalent import equivalent_linearisation
+from damperopt.models.half_car import half_car
+from damperopt.models.linear import spectral_rms
+from damperopt.models.quarter_car import quarter_car, quarter_car_state_space
+from damperopt.models.ride import simulate
+from damperopt.models.scenarios import parse_scenario, run_scenario
+from damperopt.models.vehicle import parse_vehicle
+from damperopt.errors import InputError
 
 URE = dict(sprung_mass=69.95, unsprung_mass=8.5, spring_rate=61000.0, motion_ratio=2.0, damping=3000.0,
            tyre_rate=124496.0)
@@ -34,7 +34,7 @@ def _sim(step=1e-3, settle=0.0, n=100):
 def _diverge():
     # the integrator's own guard: a free 1-DOF mass with an explicit residual spring of
     # omega = 1000 rad/s at h = 1.5 ms grows by (1 + h^2 w^2 / 4) per step and blows up
-    from models.integrate import discretise, integrate
+    from damperopt.models.integrate import discretise, integrate
     A = np.array([[[0.0, 1.0], [0.0, 0.0]]])
     disc = discretise(A, np.zeros((1, 2, 1)), np.array([[[0.0], [1.0]]]), 1.5e-3)
     return integrate(disc, np.array([[1e-3, 0.0]]), np.zeros((20000, 1)),

@@ -5,9 +5,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from models.dampers import DualRateDamper
-from models.vehicle import apply_overrides, corner_sprung_mass, load_vehicle, parse_vehicle, require_fields
-from roads.errors import InputError
+from damperopt.models.dampers import DualRateDamper
+from damperopt.models.vehicle import apply_overrides, corner_sprung_mass, load_vehicle, parse_vehicle, require_fields
+from damperopt.errors import InputError
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml"
 

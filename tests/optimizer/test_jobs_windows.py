@@ -6,10 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from models.dampers import damper_force, parse_damper
-from optimizer.jobs import count_evaluations, parse_job, spec_hash
-from optimizer.run import run_job
-from roads.errors import InputError
+from damperopt.models.dampers import damper_force, parse_damper
+from damperopt.optimizer.jobs import count_evaluations, parse_job, spec_hash
+from damperopt.optimizer.run import run_job
+from damperopt.errors import InputError
 
 
 def _two_speeds(job_doc, **kw):
@@ -53,7 +53,7 @@ def test_constraints_remove_the_infeasible_part_of_the_envelope(job_doc):
     constrained optimum, and with them the window, must sit where c >= ~2900 N s/m; the wavy
     road's unconstrained optimum (2600) was below. (The shrinking of an envelope whose
     interior is infeasible is tested on its own in test_windows_revalving.py.)"""
-    from optimizer.evaluate import evaluate_vehicles, vehicle_with
+    from damperopt.optimizer.evaluate import evaluate_vehicles, vehicle_with
 
     doc = _two_speeds(job_doc, search={"grid": {"c": 36}}, window={"points": 41})
     free = run_job(parse_job(doc), None, plots=False)
@@ -98,7 +98,7 @@ def test_revalving_numbers_are_the_damper_law(job_doc, tmp_path):
 
 
 def test_same_job_same_hash_same_result_and_cache_hit(job_doc, tmp_path, monkeypatch):
-    import optimizer.evaluate as ev
+    import damperopt.optimizer.evaluate as ev
 
     doc = job_doc(search={"grid": {"c": 8}})
     a, b = parse_job(doc), parse_job(json.loads(json.dumps(doc)))
@@ -119,7 +119,7 @@ def test_same_job_same_hash_same_result_and_cache_hit(job_doc, tmp_path, monkeyp
 
 
 def test_export_cli_writes_the_revalving_spec(job_doc, tmp_path, capsys):
-    from api.cli import main
+    from damperopt.api.cli import main
 
     job_file = tmp_path / "job.json"
     job_file.write_text(json.dumps(job_doc(search={"grid": {"c": 6}})))
@@ -160,7 +160,7 @@ def _bad(job_doc, **kw):
     ({"windoww": {}}, r"windoww: unknown key"),
 ])
 def test_bad_jobs_are_refused_before_any_simulation(job_doc, change, message, monkeypatch):
-    import optimizer.evaluate as ev
+    import damperopt.optimizer.evaluate as ev
 
     monkeypatch.setattr(ev, "scenario_batch", lambda *a, **k: pytest.fail("simulated a bad job"))
     doc = job_doc(**change)

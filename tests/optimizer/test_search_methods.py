@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from models.linear import road_velocity_psd, spectral_rms
-from models.quarter_car import quarter_car, quarter_car_state_space
-from optimizer.jobs import parse_job
-from optimizer.run import run_job
+from damperopt.models.linear import road_velocity_psd, spectral_rms
+from damperopt.models.quarter_car import quarter_car, quarter_car_state_space
+from damperopt.optimizer.jobs import parse_job
+from damperopt.optimizer.run import run_job
 
 URE = dict(sprung_mass=69.95, unsprung_mass=8.5, spring_rate=61000.0, motion_ratio=2.0, tyre_rate=124496.0)
 
@@ -68,8 +68,8 @@ def test_gradient_and_surrogate_need_far_fewer_evaluations(results):
 def test_casadi_rollout_equals_the_simulator(job_doc):
     """For a linear damper the CasADi roll-out is the simulator's exact discretisation:
     the objectives agree to the tabulated damper law's error (< 1e-5 relative)."""
-    from optimizer.casadi_qc import casadi_solver
-    from optimizer.evaluate import make_simulate, problems_for
+    from damperopt.optimizer.casadi_qc import casadi_solver
+    from damperopt.optimizer.evaluate import make_simulate, problems_for
 
     job = parse_job(job_doc(search={"method": "casadi"}))
     base = job.vehicle_spec()
@@ -85,8 +85,8 @@ def test_casadi_rollout_equals_the_simulator(job_doc):
 def test_casadi_smooth_law_equals_the_damper_module():
     import casadi as ca
 
-    from models.dampers import DamperBatch, DualRateDamper
-    from optimizer.casadi_qc import SMOOTH_WIDTH, _four_way_symbols, smooth_force_ca
+    from damperopt.models.dampers import DamperBatch, DualRateDamper
+    from damperopt.optimizer.casadi_qc import SMOOTH_WIDTH, _four_way_symbols, smooth_force_ca
 
     spec = DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)
     v = np.linspace(-0.3, 0.3, 121)

@@ -11,10 +11,10 @@ import pandas as pd
 import io
 import pytest
 
-from models.damping import critical_damping
-from models.dampers import DualRateDamper, damper_force
-from optimizer.revalving import RevalvingSpec, axle_revalving
-from optimizer.windows import AxleWindow, coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
+from damperopt.models.damping import critical_damping
+from damperopt.models.dampers import DualRateDamper, damper_force
+from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving
+from damperopt.optimizer.windows import AxleWindow, coefficient_ranges, damping_ratio_ranges, envelope, shrink_to_feasible
 
 STUDY = {"c": (3000.0, 4000.0), "e_d": (0.2, 0.6)}
 FIXED = {"c": 3000.0, "e_d": 0.3, "knee": 0.05, "c_high": 1500.0}

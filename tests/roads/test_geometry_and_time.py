@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from roads.errors import InputError
-from roads.iso8608 import psd
-from roads.profile import Road, generate, read_csv, write_csv
-from roads.skidpad import FS_SKIDPAD, SkidpadPath, wheel_radii
-from roads.wheel_input import wheel_inputs
+from damperopt.errors import InputError
+from damperopt.roads.iso8608 import psd
+from damperopt.roads.profile import Road, generate, read_csv, write_csv
+from damperopt.roads.skidpad import FS_SKIDPAD, SkidpadPath, wheel_radii
+from damperopt.roads.wheel_input import wheel_inputs
 
 
 def test_events_have_their_shape_and_position():

@@ -2,8 +2,8 @@
 
 import pytest
 
-from roads.errors import InputError
-from roads.profile import parse_road
+from damperopt.errors import InputError
+from damperopt.roads.profile import parse_road
 
 BASE = {"kind": "iso8608", "class": "A"}
 
@@ -41,7 +41,7 @@ def test_bad_road_input(spec, message):
 
 
 def test_bad_csv_files(tmp_path):
-    from roads.profile import generate
+    from damperopt.roads.profile import generate
 
     (tmp_path / "cols.csv").write_text("x_m,z_left_m\n0,0\n1,0\n")
     with pytest.raises(InputError, match=r"missing column\(s\) z_right_m"):

@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 from scipy.signal import coherence
 
-from roads.coherence import isotropic_coherency
-from roads.iso8608 import CLASSES, psd, psd_band_integral
-from roads.profile import generate
-from roads.psd_check import psd_check
+from damperopt.roads.coherence import isotropic_coherency
+from damperopt.roads.iso8608 import CLASSES, psd, psd_band_integral
+from damperopt.roads.profile import generate
+from damperopt.roads.psd_check import psd_check
 
 
 @pytest.mark.parametrize("cls", ["A", "B", "C", "D", "E"])

@@ -2,7 +2,7 @@
 
 Every spec (road, vehicle, scenario, job) is a frozen pydantic model that rejects
 unknown keys. :func:`parse` turns pydantic's validation errors into one
-:class:`~roads.errors.InputError` whose message names each field by its dotted
+:class:`~damperopt.errors.InputError` whose message names each field by its dotted
 path, the value given and the allowed range.
 """
 
@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 import pydantic
 import yaml
 
-from roads.errors import InputError
+from damperopt.errors import InputError
 
 __all__ = ["Spec", "parse", "load_document", "format_validation_error"]
 
