@@ -47,3 +47,29 @@ def require(condition: bool, field: str, value: Any, allowed: str) -> None:
     """
     if not condition:
         raise InputError(f"{field} = {value!r}: must be {allowed}", field=field)
+
+
+class SimulationDiverged(InputError):
+    """A time integration turned non-finite or unbounded.
+
+    Raised by the one divergence check of the stepping core. Because a diverging
+    run on a handling scenario usually means the car spun or slid (not a bad step),
+    callers decide by this type, never by the text of a message.
+
+    Parameters
+    ----------
+    message : str
+        What diverged, when, with which step, and the one suggested step.
+    time : float
+        Simulated time [s] by which the state was found non-finite or unbounded.
+    step : float
+        The integration step used [s].
+    suggested_step : float or None
+        A step [s] that the model's stiffest mode allows, when known.
+    """
+
+    def __init__(self, message: str, time: float, step: float, suggested_step: float | None = None):
+        super().__init__(message, field="step")
+        self.time = float(time)
+        self.step = float(step)
+        self.suggested_step = None if suggested_step is None else float(suggested_step)
