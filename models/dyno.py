@@ -1,6 +1,6 @@
 """Damper dyno data: reading, peak-point extraction, and fitting damper laws.
 
-Two CSV forms (spec/interfaces.md), with a header, compression positive:
+Two CSV forms, with a header, compression positive:
 
 * peak points: ``velocity_m_s,force_N``;
 * raw loops from a sinusoidal dyno: ``time_s,displacement_m,force_N``. The peak
@@ -8,6 +8,12 @@ Two CSV forms (spec/interfaces.md), with a header, compression positive:
   extracted: each stroke between two displacement extrema is fitted with a sinusoid,
   whose amplitude times frequency is the peak velocity (reached at mid-stroke), and
   the force there is the value of a local quadratic fit of the force in time.
+
+Headers may carry units in brackets or as a suffix (``Velocity (in/s)``,
+``Force [lbf]``, ``velocity_mm_s``, ``displacement_mm``); values are converted to SI
+through :mod:`damperopt.units`. The separator (``,``, ``;``, tab) and decimal commas
+are detected. Magnitudes beyond what any damper dyno reaches (a velocity above
+10 m/s) are refused with the likely unit slip named, unless explicitly allowed.
 
 Fits: ``four_way`` and ``dual_rate`` by least squares (a grid over the knees with
 the coefficients solved linearly, then a bounded ``scipy.optimize.least_squares``
@@ -23,6 +29,7 @@ References
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, Sequence
@@ -34,7 +41,7 @@ from damperopt.errors import InputError
 
 __all__ = [
     "PEAK_COLUMNS", "LOOP_COLUMNS", "MIN_STROKES", "DynoData", "DamperFit",
-    "read_dyno", "extract_peak_points", "fit_four_way", "fit_dual_rate", "fit_table", "fit_damper",
+    "PLAUSIBLE_MAX", "read_dyno", "extract_peak_points", "fit_four_way", "fit_dual_rate", "fit_table", "fit_damper",
     "FIT_MODELS",
 ]
 
@@ -96,20 +103,84 @@ class DamperFit:
 # reading
 # ---------------------------------------------------------------------------
 
-def read_dyno(path: str | Path, min_strokes: int = MIN_STROKES) -> DynoData:
+#: Header names recognised for each quantity (lower case, before any unit).
+_NAMES: dict[str, tuple[str, ...]] = {
+    "velocity": ("velocity", "vel", "speed", "peak velocity", "peak_velocity", "damper velocity",
+                 "shaft velocity", "v"),
+    "force": ("force", "peak force", "peak_force", "damper force", "load", "f"),
+    "time": ("time", "t"),
+    "length": ("displacement", "disp", "position", "stroke", "travel", "x"),
+}
+#: The SI kind of each column the fits need, by role.
+_ROLE_KIND = {"velocity_m_s": "velocity", "force_N": "force", "time_s": "time", "displacement_m": "length"}
+#: Largest plausible magnitude of each quantity in a damper-dyno file, SI [m/s, N, s, m].
+PLAUSIBLE_MAX = {"velocity": 10.0, "force": 100e3, "length": 0.5}
+_SUFFIX_UNITS = {"m", "mm", "cm", "in", "s", "ms", "n", "kn", "lbf", "kgf", "daN".lower()}
+
+
+def _header_unit(header: str) -> tuple[str, str | None]:
+    """Name and unit of a dyno column header.
+
+    ``Velocity (in/s)`` and ``Force [lbf]`` carry the unit in brackets;
+    ``velocity_m_s``, ``velocity_mm_s`` and ``force_N`` carry it as a suffix.
+    """
+    from damperopt.units import split_header
+
+    name, unit = split_header(header)
+    if unit is not None:
+        return name, unit
+    parts = re.split(r"[_\s]+", header.strip())
+    for i in range(1, len(parts)):
+        tail = [t for t in parts[i:] if t]
+        if tail and all(t.lower() in _SUFFIX_UNITS for t in tail):
+            unit = "/".join(tail) if len(tail) > 1 else tail[0]
+            unit = {"n": "N", "kn": "kN", "dan": "daN"}.get(unit.lower(), unit)
+            return " ".join(parts[:i]).lower(), unit
+    return name, None
+
+
+def _read_frame(p: Path):
+    """The CSV as a DataFrame: separator sniffed (``,``, ``;``, tab), decimal commas."""
+    import csv
+
+    import pandas as pd
+
+    text = p.read_text(encoding="utf-8-sig", errors="strict")
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise InputError(f"{p}: empty file (need a header row and data rows)")
+    try:
+        sep = csv.Sniffer().sniff("\n".join(lines[:20]), delimiters=",;\t").delimiter
+    except csv.Error:
+        sep = ","
+    body = "\n".join(lines[1:])
+    decimal = "," if sep in ";\t" and re.search(r"\d,\d", body) else "."
+    return pd.read_csv(p, comment="#", sep=sep, decimal=decimal, skipinitialspace=True, encoding="utf-8-sig")
+
+
+def read_dyno(path: str | Path, min_strokes: int = MIN_STROKES, allow_implausible: bool = False) -> DynoData:
     """Read a dyno CSV in either form (see the module docstring).
+
+    Headers may carry their unit (``velocity_m_s``, ``Velocity (in/s)``,
+    ``Force [lbf]``, ``displacement_mm``); values are converted to SI. The
+    separator (``,``, ``;`` or tab) is detected, and so are decimal commas.
+    A header without a unit is taken as SI.
 
     Parameters
     ----------
     path : str or Path
     min_strokes : int, default 3
         Complete strokes needed in each direction from a loop file.
+    allow_implausible : bool, default False
+        Accept values beyond :data:`PLAUSIBLE_MAX` (a velocity above 10 m/s is
+        almost always mm/s written under an m/s header).
 
     Raises
     ------
     InputError
-        Missing file, missing columns (the message lists both accepted headers),
-        non-numeric values, or too few strokes.
+        Missing file, missing columns (the message lists both accepted headers), an
+        unknown unit, non-numeric values, implausible magnitudes (with the likely
+        unit slip), or too few strokes.
     """
     import pandas as pd
 
@@ -117,31 +188,56 @@ def read_dyno(path: str | Path, min_strokes: int = MIN_STROKES) -> DynoData:
     if not p.is_file():
         raise InputError(f"{p}: file not found")
     try:
-        frame = pd.read_csv(p, comment="#", skipinitialspace=True)
+        frame = _read_frame(p)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: not a readable CSV file: {exc}") from None
     cols = [str(c).strip() for c in frame.columns]
     frame.columns = cols
-    if set(LOOP_COLUMNS) <= set(cols):
+    roles: dict[str, tuple[str, str | None]] = {}
+    for c in cols:
+        name, unit = _header_unit(c)
+        for kind, names in _NAMES.items():
+            role = next(r for r, k in _ROLE_KIND.items() if k == kind)
+            if name in names and role not in roles:
+                roles[role] = (c, unit)
+    if set(LOOP_COLUMNS) <= set(roles):
         form, needed = "loops", LOOP_COLUMNS
-    elif set(PEAK_COLUMNS) <= set(cols):
+    elif set(PEAK_COLUMNS) <= set(roles):
         form, needed = "peaks", PEAK_COLUMNS
     else:
-        missing_peaks = [c for c in PEAK_COLUMNS if c not in cols]
-        missing_loops = [c for c in LOOP_COLUMNS if c not in cols]
+        missing_peaks = [c for c in PEAK_COLUMNS if c not in roles]
+        missing_loops = [c for c in LOOP_COLUMNS if c not in roles]
         raise InputError(
             f"{p}: missing columns: need {','.join(PEAK_COLUMNS)} (peak points; missing "
             f"{', '.join(missing_peaks)}) or {','.join(LOOP_COLUMNS)} (raw loops; missing "
-            f"{', '.join(missing_loops)}); found {','.join(cols)}")
+            f"{', '.join(missing_loops)}); found {','.join(cols)} (headers may carry units: "
+            "'Velocity (in/s)', 'force_lbf')")
+    from damperopt.units import unit_factor
+
     data = {}
-    for c in needed:
+    for role in needed:
+        c, unit = roles[role]
+        kind = _ROLE_KIND[role]
+        factor = unit_factor(unit, kind, f"{p}: column {c!r}") if unit else 1.0
         values = pd.to_numeric(frame[c], errors="coerce").to_numpy(float)
         bad = ~np.isfinite(values)
         if bad.any():
             row = int(np.argmax(bad)) + 2
             raise InputError(f"{p}: column {c}, line {row}: value {frame[c].iloc[row - 2]!r} is not a finite number",
                              field=c)
-        data[c] = values
+        values = values * factor
+        peak = float(np.max(np.abs(values))) if values.size else 0.0
+        limit = PLAUSIBLE_MAX.get(kind)
+        if limit is not None and peak > limit and not allow_implausible:
+            si = {"velocity": "m/s", "force": "N", "length": "m"}[kind]
+            hint = {"velocity": f"did you mean mm/s? {peak:g} mm/s = {peak / 1000:g} m/s; write the header as "
+                                f"'velocity_mm_s' or 'Velocity (mm/s)'",
+                    "force": "is the column in another unit? give it in the header, e.g. 'Force (lbf)'",
+                    "length": f"did you mean mm? {peak:g} mm = {peak / 1000:g} m; write the header as "
+                              f"'displacement_mm'"}[kind]
+            raise InputError(f"{p}: column {c}: largest |value| {peak:g} {si} is beyond the {limit:g} {si} "
+                             f"any damper dyno reaches: {hint} (allow_implausible overrides)", field=c)
+        data[role] = values
     try:
         if form == "peaks":
             v, f = data["velocity_m_s"], data["force_N"]
