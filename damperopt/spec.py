@@ -43,13 +43,15 @@ def _models_in(annotation: Any) -> list[type[pydantic.BaseModel]]:
     return out
 
 
-def _walk(model: type[pydantic.BaseModel], loc: tuple) -> tuple[tuple, type[pydantic.BaseModel] | None]:
+def _walk(
+    model: type[pydantic.BaseModel], loc: tuple[int | str, ...]
+) -> tuple[tuple[int | str, ...], type[pydantic.BaseModel] | None]:
     """Clean a pydantic error location and find the model it ends in.
 
     Drops the tags pydantic inserts for discriminated unions (``events.0.bump.at``
     becomes ``events.0.at``) and maps field names to their aliases (``class``).
     """
-    clean: list = []
+    clean: list[int | str] = []
     current: list[type[pydantic.BaseModel]] = [model]
     for i, part in enumerate(loc):
         if isinstance(part, int):
@@ -78,7 +80,7 @@ def _walk(model: type[pydantic.BaseModel], loc: tuple) -> tuple[tuple, type[pyda
     return tuple(clean), (current[0] if len(current) == 1 else None)
 
 
-def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple) -> list[str] | None:
+def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[int | str, ...]) -> list[str] | None:
     """The keys a model accepts where an unknown key was found (None if unknown)."""
     _, owner = _walk(model, loc[:-1])
     if owner is None:
@@ -144,7 +146,7 @@ def parse(model: type[S], data: Any, where: str = "") -> S:
         raise InputError(format_validation_error(exc, model, where), field=field) from None
 
 
-def load_document(path: str | Path) -> dict:
+def load_document(path: str | Path) -> dict[str, Any]:
     """Read a YAML or JSON document into a dict.
 
     Raises

@@ -35,13 +35,14 @@ References
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.special import gamma as gamma_fn
 from scipy.special import kv
 
 __all__ = ["isotropic_coherency"]
 
 
-def isotropic_coherency(n, track_width: float, waviness: float = 2.0):
+def isotropic_coherency(n: ArrayLike, track_width: float, waviness: float = 2.0) -> np.ndarray:
     """Coherency gamma(n) [-] of two tracks ``track_width`` apart on an isotropic road.
 
     Parameters

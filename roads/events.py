@@ -6,9 +6,10 @@ the profile [m]; positions are distances along the road [m].
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Iterable, Literal, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pydantic import Field
 
 from damperopt.spec import Spec
@@ -54,7 +55,7 @@ class PotholeEvent(Spec):
 Event = Annotated[Union[StepEvent, BumpEvent, PotholeEvent], Field(discriminator="kind")]
 
 
-def event_height(event: StepEvent | BumpEvent | PotholeEvent, x) -> np.ndarray:
+def event_height(event: StepEvent | BumpEvent | PotholeEvent, x: ArrayLike) -> np.ndarray:
     """Height [m] that one event adds at positions ``x`` [m]."""
     x = np.asarray(x, dtype=float)
     if isinstance(event, StepEvent):
@@ -65,7 +66,9 @@ def event_height(event: StepEvent | BumpEvent | PotholeEvent, x) -> np.ndarray:
     return np.where(inside, -event.depth, 0.0)
 
 
-def apply_events(x, z_left, z_right, events) -> tuple[np.ndarray, np.ndarray]:
+def apply_events(
+    x: ArrayLike, z_left: ArrayLike, z_right: ArrayLike, events: Iterable[StepEvent | BumpEvent | PotholeEvent]
+) -> tuple[np.ndarray, np.ndarray]:
     """Return copies of the two profiles [m] with ``events`` added."""
     zl = np.array(z_left, dtype=float, copy=True)
     zr = np.array(z_right, dtype=float, copy=True)

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from damperopt.errors import InputError
 
@@ -80,10 +81,10 @@ def class_gd_n0(name: str) -> float:
 
 def c_to_gd_n0(c: float, waviness: float) -> float:
     """Gd(n0) [m^3] of the law S(n) = c n^-w: Gd(n0) = c n0^-w."""
-    return float(c) * N0 ** (-float(waviness))
+    return float(float(c) * N0 ** (-float(waviness)))
 
 
-def psd(n, gd_n0: float, waviness: float = 2.0):
+def psd(n: ArrayLike, gd_n0: float, waviness: float = 2.0) -> np.ndarray:
     """One-sided displacement PSD Gd(n) [m^3] at spatial frequencies ``n`` [cycles/m].
 
     Parameters
@@ -99,7 +100,7 @@ def psd(n, gd_n0: float, waviness: float = 2.0):
     return gd_n0 * (n / N0) ** (-waviness)
 
 
-def psd_band_integral(n_lo, n_hi, gd_n0: float, waviness: float = 2.0):
+def psd_band_integral(n_lo: ArrayLike, n_hi: ArrayLike, gd_n0: float, waviness: float = 2.0) -> np.ndarray:
     """Exact integral of Gd(n) from ``n_lo`` to ``n_hi`` [m^2]: the variance in that band.
 
     Notes
@@ -109,9 +110,10 @@ def psd_band_integral(n_lo, n_hi, gd_n0: float, waviness: float = 2.0):
     """
     n_lo = np.asarray(n_lo, dtype=float)
     n_hi = np.asarray(n_hi, dtype=float)
-    k = gd_n0 * N0**waviness
+    k = gd_n0 * float(N0**waviness)
     if abs(waviness - 1.0) < 1e-12:
-        return k * np.log(n_hi / n_lo)
+        out: np.ndarray = k * np.log(n_hi / n_lo)
+        return out
     e = 1.0 - waviness
     return k * (n_hi**e - n_lo**e) / e
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Callable, Literal, Self
 
 import numpy as np
 import pandas as pd
@@ -45,7 +45,7 @@ class _Random(_Base):
     track_width: float = Field(1.2, gt=0, description="[m] distance between the wheel tracks")
 
     @model_validator(mode="after")
-    def _check_band(self):
+    def _check_band(self) -> Self:
         lo, hi = self.band
         if not lo > 0:
             raise ValueError(f"band = [{lo}, {hi}]: the lower bound must be > 0 cycles/m")
@@ -71,7 +71,7 @@ class IsoRoad(_Random):
     waviness: float = Field(2.0, gt=0, le=5)
 
     @model_validator(mode="after")
-    def _class_or_gd(self):
+    def _class_or_gd(self) -> Self:
         if (self.road_class is None) == (self.gd_n0 is None):
             raise ValueError("class / gd_n0: give exactly one of class (A-H) and gd_n0 [m^3]")
         if self.road_class is not None:
@@ -83,8 +83,10 @@ class IsoRoad(_Random):
 
     def target(self) -> tuple[float, float]:
         """(Gd(n0) [m^3], w [-]) of the target PSD."""
-        gd = self.gd_n0 if self.gd_n0 is not None else class_gd_n0(self.road_class)
-        return float(gd), float(self.waviness)
+        if self.gd_n0 is not None:
+            return float(self.gd_n0), float(self.waviness)
+        assert self.road_class is not None  # the validator asks for exactly one of class and gd_n0
+        return float(class_gd_n0(self.road_class)), float(self.waviness)
 
 
 class PsdRoad(_Random):
@@ -113,7 +115,9 @@ class CsvRoad(Spec):
 
 
 RoadSpec = IsoRoad | PsdRoad | FlatRoad | CsvRoad
-ROAD_KINDS: dict[str, type[Spec]] = {"iso8608": IsoRoad, "psd": PsdRoad, "flat": FlatRoad, "csv": CsvRoad}
+ROAD_KINDS: dict[str, type[IsoRoad] | type[PsdRoad] | type[FlatRoad] | type[CsvRoad]] = {
+    "iso8608": IsoRoad, "psd": PsdRoad, "flat": FlatRoad, "csv": CsvRoad,
+}
 
 
 @dataclass(frozen=True)
@@ -146,7 +150,7 @@ class Road:
     target: tuple[float, float] | None = None
     coherency: str | None = None
     track_width: float | None = None
-    meta: dict = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
 
     @property
     def length(self) -> float:
@@ -154,7 +158,7 @@ class Road:
         return float(self.x[-1] - self.x[0])
 
 
-def parse_road(data, where: str = "road") -> RoadSpec:
+def parse_road(data: Any, where: str = "road") -> RoadSpec:
     """Validate a road mapping into its spec class, dispatching on ``kind``.
 
     Raises
@@ -175,7 +179,7 @@ def parse_road(data, where: str = "road") -> RoadSpec:
     return parse(ROAD_KINDS[kind], data, where)
 
 
-def _coherency_fn(spec: IsoRoad | PsdRoad, waviness: float):
+def _coherency_fn(spec: IsoRoad | PsdRoad, waviness: float) -> Callable[[np.ndarray], np.ndarray]:
     if spec.tracks == "identical":
         return lambda n: np.ones_like(n)
     if spec.tracks == "independent":
@@ -183,7 +187,7 @@ def _coherency_fn(spec: IsoRoad | PsdRoad, waviness: float):
     return lambda n: isotropic_coherency(n, spec.track_width, waviness)
 
 
-def generate(spec, base_dir: str | Path | None = None) -> Road:
+def generate(spec: RoadSpec | dict[str, Any], base_dir: str | Path | None = None) -> Road:
     """Generate the two-track profile a road spec describes.
 
     Parameters
@@ -218,7 +222,7 @@ def generate(spec, base_dir: str | Path | None = None) -> Road:
     right = np.append(right, right[0])
     zl, zr = apply_events(x, left, right, spec.events)
     return Road(
-        x, zl, zr, spec.dx, band=tuple(spec.band), target=(gd_n0, w), coherency=spec.tracks,
+        x, zl, zr, spec.dx, band=(spec.band[0], spec.band[1]), target=(gd_n0, w), coherency=spec.tracks,
         track_width=spec.track_width, meta={"kind": spec.kind, "seed": spec.seed},
     )
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.signal import welch
 
 from damperopt.errors import InputError
@@ -83,7 +84,7 @@ class PsdCheck:
             f"PSD check over {self.band[0]:g}-{self.band[1]:g} cycles/m (Welch estimate, left track)",
             f"  fitted Gd(n0) = {self.fitted_gd_n0:.4g} m^3 (ISO 8608 class {self.fitted_class}), w = {self.fitted_w:.3f}",
         ]
-        if self.target_gd_n0 is not None:
+        if self.target_gd_n0 is not None and self.target_w is not None:
             lines.append(
                 f"  target Gd(n0) = {self.target_gd_n0:.4g} m^3 (class {classify(self.target_gd_n0)}), w = {self.target_w:.3f}"
                 f"  -> Gd(n0) {100 * (self.fitted_gd_n0 / self.target_gd_n0 - 1):+.1f} %, w {self.fitted_w - self.target_w:+.3f}"
@@ -98,7 +99,7 @@ class PsdCheck:
         return "\n".join(lines)
 
 
-def welch_psd(z, dx: float, n_lowest: float, nperseg: int | None = None):
+def welch_psd(z: ArrayLike, dx: float, n_lowest: float, nperseg: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One-sided Welch PSD [m^3] of profile ``z`` sampled every ``dx`` [m].
 
     The segment length is the smallest power of two giving at least 16 frequency
@@ -115,7 +116,7 @@ def welch_psd(z, dx: float, n_lowest: float, nperseg: int | None = None):
     return n, p
 
 
-def fit_power_law(n, g, band: tuple[float, float]) -> tuple[float, float]:
+def fit_power_law(n: ArrayLike, g: ArrayLike, band: tuple[float, float]) -> tuple[float, float]:
     """Least-squares fit of log10 G = log10 Gd(n0) - w log10(n/n0) on third-octave means.
 
     Averaging into third-octave bands first weights every part of the band equally

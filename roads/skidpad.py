@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from damperopt.errors import InputError, require
 
@@ -71,14 +72,14 @@ class SkidpadPath:
     radius: float
     direction: Literal["clockwise", "counterclockwise"]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         require(self.radius > 0, "radius", self.radius, "> 0 m")
         if self.direction not in ("clockwise", "counterclockwise"):
             raise InputError(
                 f"direction = {self.direction!r}: must be 'clockwise' or 'counterclockwise'", field="direction"
             )
 
-    def road_positions(self, s, track: float):
+    def road_positions(self, s: ArrayLike, track: float) -> tuple[np.ndarray, str, np.ndarray, str]:
         """Road coordinates and source profiles for the left and right wheels of one axle.
 
         Parameters
@@ -95,8 +96,8 @@ class SkidpadPath:
             (``"left"`` or ``"right"``) each wheel reads.
         """
         r_i, r_o = wheel_radii(self.radius, track)
-        s = np.asarray(s, dtype=float)
-        x_inner, x_outer = s * r_i / self.radius, s * r_o / self.radius
+        s_arr = np.asarray(s, dtype=float)
+        x_inner, x_outer = s_arr * r_i / self.radius, s_arr * r_o / self.radius
         if self.direction == "counterclockwise":  # left turn: left wheel inner
             return x_inner, "left", x_outer, "right"
         return x_outer, "right", x_inner, "left"

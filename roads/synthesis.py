@@ -38,7 +38,9 @@ from damperopt.roads.iso8608 import psd_band_integral
 __all__ = ["line_variances", "synthesize_two_tracks"]
 
 
-def line_variances(n_points: int, dx: float, band: tuple[float, float], gd_n0: float, waviness: float):
+def line_variances(
+    n_points: int, dx: float, band: tuple[float, float], gd_n0: float, waviness: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Spatial frequencies n_k [cycles/m] of the rfft lines and the variance [m^2] each carries.
 
     Parameters

@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import make_interp_spline
 
 from damperopt.errors import InputError, require
@@ -72,7 +73,7 @@ def max_time_step(road: Road, speed: float) -> float:
     return 0.9 / (2.0 * speed * road.band[1])
 
 
-def lowpass_profile(z, dx: float, n_cut: float) -> np.ndarray:
+def lowpass_profile(z: ArrayLike, dx: float, n_cut: float) -> np.ndarray:
     """Ideal low-pass of a profile at ``n_cut`` [cycles/m] (mirror-extended FFT filter)."""
     z = np.asarray(z, dtype=float)
     ext = np.concatenate([z, z[-2:0:-1]])  # even extension: no jump at the wrap
@@ -85,7 +86,7 @@ def lowpass_profile(z, dx: float, n_cut: float) -> np.ndarray:
 def wheel_inputs(
     road: Road,
     speed: float,
-    t,
+    t: ArrayLike,
     wheelbase: float = 0.0,
     start: float = 0.0,
     path: SkidpadPath | None = None,
@@ -126,6 +127,7 @@ def wheel_inputs(
     require(dt > 0, "dt", dt, "> 0 s")
     dt_max = max_time_step(road, speed)
     if dt > dt_max * (1 + 1e-12):
+        assert road.band is not None  # dt_max is finite only for a band-limited road
         raise InputError(
             f"dt = {dt:g} s: too coarse for the road band up to {road.band[1]:g} cycles/m at {speed:g} m/s; "
             f"use dt <= {dt_max:.4g} s"
