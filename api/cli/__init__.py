@@ -2,7 +2,7 @@
 
 Exit status: 0 success; 2 bad input (the message names the file, the field path
 and the allowed range); 1 anything else. Each sub-command lives in its own module
-under :mod:`api.commands` and registers itself through ``add_parser``.
+under :mod:`damperopt.api.cli.commands` and registers itself through ``add_parser``.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import os
 import sys
 import traceback
 
-from damperopt.api.commands import COMMAND_MODULES
+from damperopt.api.cli.commands import COMMAND_MODULES
 from damperopt.errors import InputError
 
 

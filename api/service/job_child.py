@@ -1,6 +1,6 @@
-"""One attempt of one job, in its own process: ``python -m api.job_child``.
+"""One attempt of one job, in its own process: ``python -m damperopt.api.service.job_child``.
 
-Started by :class:`api.worker.Supervisor` as the leader of a new process group, so
+Started by :class:`damperopt.api.service.worker.Supervisor` as the leader of a new process group, so
 that a cancel or a deadline kills it and everything it started (joblib workers) with
 one ``killpg``. It talks to its supervisor with JSON lines on its original standard
 output; anything else printed goes to its log (standard error). It watches its parent
@@ -51,7 +51,7 @@ def _runner(module: str):
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m api.job_child")
+    ap = argparse.ArgumentParser(prog="python -m damperopt.api.service.job_child")
     ap.add_argument("--job-id", required=True)
     ap.add_argument("--attempt", type=int, required=True)
     ap.add_argument("--spec", required=True, type=Path)
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         last[0] = now
         send({"progress": [int(done), int(total), str(message)[:200]]})
 
-    from damperopt.api.jobspec import finite, fsync_tree, write_json_atomic
+    from damperopt.api.service.jobspec import finite, fsync_tree, write_json_atomic
     from damperopt.errors import InputError
 
     try:

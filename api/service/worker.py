@@ -1,7 +1,7 @@
 """The worker supervisor: claims jobs, runs each attempt in its own process, keeps leases.
 
 One :class:`Supervisor` has ``slots`` threads; each claims a queued job (a lease of
-``lease_s``), starts ``python -m api.job_child`` as the leader of a new process group,
+``lease_s``), starts ``python -m damperopt.api.service.job_child`` as the leader of a new process group,
 and then, every ``heartbeat_s``:
 
 * renews the lease and writes the latest progress, fenced by the attempt number: if
@@ -38,9 +38,9 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from damperopt.api.jobspec import JOB_MODULE, fsync_dir
-from damperopt.api.settings import Settings
-from damperopt.api.store import JobRecord, JobStatus, JobStore, new_worker_id
+from damperopt.api.service.jobspec import JOB_MODULE, fsync_dir
+from damperopt.api.service.settings import Settings
+from damperopt.api.service.store import JobRecord, JobStatus, JobStore, new_worker_id
 
 log = logging.getLogger("damperopt.worker")
 
@@ -176,7 +176,7 @@ class Supervisor:
         spec = job_dir / f".spec-attempt-{n}.json"
         spec.write_text(job.spec, encoding="utf-8")
         s = self.settings
-        cmd = [sys.executable, "-m", "damperopt.api.job_child", "--job-id", job.id, "--attempt", str(n),
+        cmd = [sys.executable, "-m", "damperopt.api.service.job_child", "--job-id", job.id, "--attempt", str(n),
                "--spec", str(spec), "--out", str(tmp), "--module", self.job_module,
                "--n-jobs", str(s.job_n_jobs), "--backend", s.backend]
         if s.scheduler:

@@ -2,7 +2,7 @@
 
 Routes are plain ``def`` functions (FastAPI runs them in its thread pool) that only
 touch the job store and result files; simulations run in worker child processes
-(:mod:`api.worker`), never in the server's event loop.
+(:mod:`damperopt.api.service.worker`), never in the server's event loop.
 """
 
 from __future__ import annotations
@@ -16,11 +16,11 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
-from damperopt.api.deps import require_token
-from damperopt.api.routes import analyse, health, jobs
-from damperopt.api.schemas import AnalyseRequest, ErrorOut, job_create_schema
-from damperopt.api.settings import Settings, load_settings
-from damperopt.api.store import JobStore, TransitionError
+from damperopt.api.web.deps import require_token
+from damperopt.api.web.routes import analyse, health, jobs
+from damperopt.api.web.schemas import AnalyseRequest, ErrorOut, job_create_schema
+from damperopt.api.service.settings import Settings, load_settings
+from damperopt.api.service.store import JobStore, TransitionError
 from damperopt.errors import InputError
 
 

@@ -8,8 +8,8 @@ from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, status
 
-from damperopt.api.settings import Settings
-from damperopt.api.store import JobStore
+from damperopt.api.service.settings import Settings
+from damperopt.api.service.store import JobStore
 
 
 def get_settings(request: Request) -> Settings:

@@ -7,7 +7,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from damperopt.api.store import JobRecord, JobStatus
+from damperopt.api.service.store import JobRecord, JobStatus
 
 
 def job_create_schema() -> dict:

@@ -98,7 +98,7 @@ def job_children(job_id: str | None = None) -> list[int]:
             state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
         except OSError:
             continue
-        if state == "Z" or b"damperopt.api.job_child" not in cmd:
+        if state == "Z" or b"damperopt.api.service.job_child" not in cmd:
             continue
         if job_id is None or job_id.encode() in cmd:
             pids.append(int(p.name))

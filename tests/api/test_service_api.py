@@ -12,9 +12,9 @@ import pytest
 import yaml
 from fastapi.testclient import TestClient
 
-from damperopt.api.app import create_app
-from damperopt.api.settings import Settings
-from damperopt.api.store import JobStatus, JobStore
+from damperopt.api.web.app import create_app
+from damperopt.api.service.settings import Settings
+from damperopt.api.service.store import JobStatus, JobStore
 
 from pathlib import Path
 

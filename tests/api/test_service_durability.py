@@ -15,7 +15,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from damperopt.api.store import JobStatus, JobStore
+from damperopt.api.service.store import JobStatus, JobStore
 
 pytestmark = pytest.mark.slow
 

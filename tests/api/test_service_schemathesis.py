@@ -16,8 +16,8 @@ from hypothesis import HealthCheck, settings
 
 from schemathesis.specs.openapi.checks import positive_data_acceptance
 
-from damperopt.api.app import create_app
-from damperopt.api.settings import Settings
+from damperopt.api.web.app import create_app
+from damperopt.api.service.settings import Settings
 
 
 _TMP = Path(tempfile.mkdtemp(prefix="damperopt-schemathesis-"))

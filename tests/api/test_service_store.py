@@ -11,7 +11,7 @@ import threading
 import pytest
 import sqlalchemy as sa
 
-from damperopt.api.store import (TERMINAL, TRANSITIONS, CancelOutcome, JobStatus, JobStore, TransitionError)
+from damperopt.api.service.store import (TERMINAL, TRANSITIONS, CancelOutcome, JobStatus, JobStore, TransitionError)
 from damperopt.errors import InputError
 
 S = JobStatus

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from damperopt.api.settings import Settings
-from damperopt.api.store import JobStatus, JobStore
-from damperopt.api.worker import Supervisor
+from damperopt.api.service.settings import Settings
+from damperopt.api.service.store import JobStatus, JobStore
+from damperopt.api.service.worker import Supervisor
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

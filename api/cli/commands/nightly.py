@@ -98,7 +98,7 @@ def _index_md(index: dict) -> str:
 
 
 def _write_index(day_dir: Path, index: dict) -> None:
-    from damperopt.api.jobspec import write_json_atomic, write_text_atomic
+    from damperopt.api.service.jobspec import write_json_atomic, write_text_atomic
 
     counts = {k: 0 for k in ("succeeded", "skipped", "failed", "invalid")}
     for e in index["jobs"]:
@@ -109,8 +109,8 @@ def _write_index(day_dir: Path, index: dict) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from damperopt.api.jobspec import JOB_MODULE, finite, fsync_dir, fsync_tree, job_module, safe_name, write_json_atomic
-    from damperopt.api.settings import load_settings
+    from damperopt.api.service.jobspec import JOB_MODULE, finite, fsync_dir, fsync_tree, job_module, safe_name, write_json_atomic
+    from damperopt.api.service.settings import load_settings
     from damperopt.spec import load_document
 
     settings = load_settings(backend=args.backend, scheduler=args.scheduler)
@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
             progress = None
             if not args.quiet:
                 try:
-                    from damperopt.api.progress import ProgressBar
+                    from damperopt.api.cli.progress import ProgressBar
 
                     progress = ProgressBar()
                 except ImportError:  # pragma: no cover

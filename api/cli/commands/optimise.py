@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from damperopt.api.progress import ProgressBar
+from damperopt.api.cli.progress import ProgressBar
 from damperopt.optimizer.jobs import load_job
 from damperopt.optimizer.run import run_job
 

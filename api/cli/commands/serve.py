@@ -24,10 +24,10 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     import uvicorn
 
-    from damperopt.api.app import create_app
-    from damperopt.api.settings import load_settings
-    from damperopt.api.store import JobStore
-    from damperopt.api.worker import Supervisor
+    from damperopt.api.web.app import create_app
+    from damperopt.api.service.settings import load_settings
+    from damperopt.api.service.store import JobStore
+    from damperopt.api.service.worker import Supervisor
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)

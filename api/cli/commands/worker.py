@@ -20,9 +20,9 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from damperopt.api.settings import load_settings
-    from damperopt.api.store import JobStore
-    from damperopt.api.worker import Supervisor
+    from damperopt.api.service.settings import load_settings
+    from damperopt.api.service.store import JobStore
+    from damperopt.api.service.worker import Supervisor
     from damperopt.errors import InputError
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")

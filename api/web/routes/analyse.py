@@ -5,9 +5,9 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 
-from damperopt.api.deps import JsonBody
-from damperopt.api.jobspec import finite
-from damperopt.api.schemas import AnalyseRequest, ErrorOut
+from damperopt.api.web.deps import JsonBody
+from damperopt.api.service.jobspec import finite
+from damperopt.api.web.schemas import AnalyseRequest, ErrorOut
 from damperopt.spec import parse
 
 router = APIRouter(prefix="/v1", tags=["analysis"])

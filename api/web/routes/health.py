@@ -5,8 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 
-from damperopt.api.deps import SettingsDep, StoreDep
-from damperopt.api.schemas import Health
+from damperopt.api.web.deps import SettingsDep, StoreDep
+from damperopt.api.web.schemas import Health
 
 
 def _version() -> str:

@@ -10,10 +10,10 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Header, HTTPException, Query, Response, status
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
-from damperopt.api.deps import JsonBody, SettingsDep, StoreDep
-from damperopt.api.jobspec import finite, load_result, request_hash, validate_job
-from damperopt.api.schemas import ErrorOut, JobList, JobPublic
-from damperopt.api.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
+from damperopt.api.web.deps import JsonBody, SettingsDep, StoreDep
+from damperopt.api.service.jobspec import finite, load_result, request_hash, validate_job
+from damperopt.api.web.schemas import ErrorOut, JobList, JobPublic
+from damperopt.api.service.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
 from damperopt.errors import InputError
 
 router = APIRouter(prefix="/v1/jobs", tags=["jobs"])
