@@ -19,7 +19,7 @@ from typing import Any
 
 from damperopt.errors import InputError
 
-__all__ = ["SI_UNITS", "registry", "to_si", "unit_factor", "split_header"]
+__all__ = ["SI_UNITS", "registry", "to_si", "unit_factor", "split_header", "quantity"]
 
 #: The SI unit of each kind of quantity damperopt reads, in pint's notation.
 SI_UNITS: dict[str, str] = {
@@ -108,16 +108,19 @@ def to_si(value: Any, kind: str, field: str) -> float:
     """
     if isinstance(value, bool):
         raise InputError(f"{field} = {value!r}: must be a number or a quantity with a unit", field=field)
+    example = "61 N/mm" if kind == "stiffness" else f"1 {SI_UNITS[kind]}".strip()
     if isinstance(value, (int, float)):
         out = float(value)
     elif isinstance(value, str):
         m = re.fullmatch(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*", value)
         if m is None:
             raise InputError(f"{field} = {value!r}: must be a number or a number with a unit "
-                             f"such as '{'61 N/mm' if kind == 'stiffness' else '1 ' + (SI_UNITS[kind] or '')}'",
-                             field=field)
+                             f"such as '{example}'", field=field)
         number, unit = float(m.group(1)), m.group(2)
-        out = number * unit_factor(unit, kind, field) if unit else number
+        if not unit:  # a quoted bare number is a typing slip, not a quantity
+            raise InputError(f"{field} = {value!r}: a number in quotes; write it as a number (SI) or "
+                             f"with its unit, such as '{example}'", field=field)
+        out = number * unit_factor(unit, kind, field)
     else:
         raise InputError(f"{field} = {value!r}: must be a number or a quantity with a unit", field=field)
     if not math.isfinite(out):
@@ -138,3 +141,27 @@ def split_header(header: str) -> tuple[str, str | None]:
     if m and m.group("unit") is not None:
         return m.group("name").strip().lower(), m.group("unit").strip()
     return header.strip().lower(), None
+
+
+def quantity(kind: str):
+    """A pydantic ``BeforeValidator`` that reads numbers (SI) or texts with a unit.
+
+    Use as ``Annotated[float, quantity("stiffness"), Field(gt=0)]``: ``"61 N/mm"``
+    becomes ``61000.0`` before the range check, a plain number passes as SI, a
+    boolean or a quoted bare number is refused. The JSON Schema stays ``number``
+    (the SI form); the unit form is an input convenience of the files.
+    """
+    from pydantic import BeforeValidator
+
+    if kind not in SI_UNITS:
+        raise KeyError(kind)
+
+    def _convert(value: Any) -> Any:
+        if isinstance(value, (str, bool)):
+            try:
+                return to_si(value, kind, "value")
+            except InputError as exc:  # pydantic adds the field's path
+                raise ValueError(re.sub(r"^value(?: = .*?)?: ", "", str(exc), count=1)) from None
+        return value
+
+    return BeforeValidator(_convert)

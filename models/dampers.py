@@ -51,6 +51,7 @@ from pydantic import Field
 
 from damperopt.errors import InputError
 from damperopt.spec import Spec, parse
+from damperopt.units import quantity
 
 __all__ = [
     "FRICTION_VELOCITY",
@@ -80,18 +81,21 @@ DEFAULT_BLEND_WIDTH = 0.005
 
 _LN2 = float(np.log(2.0))
 
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+# Quantities a user may write with a unit ("17 lbf s/in", "50 mm/s", "20 lbf"); SI numbers as before.
+DampingQ = Annotated[float, quantity("damping"), Field(ge=0, allow_inf_nan=False)]
+VelocityQ = Annotated[float, quantity("velocity"), Field(ge=0, allow_inf_nan=False)]
+VelocityQPos = Annotated[float, quantity("velocity"), Field(gt=0, allow_inf_nan=False)]
+ForceQ = Annotated[float, quantity("force"), Field(ge=0, allow_inf_nan=False)]
 
 
 class _DamperBase(Spec):
     """Keys common to every damper law."""
 
-    friction: NonNeg = 0.0
+    friction: ForceQ = 0.0
     """Coulomb friction force [N], smoothed over ``friction_velocity``."""
-    gas_force: NonNeg = 0.0
+    gas_force: ForceQ = 0.0
     """Constant extension force of the gas charge [N] (positive offset, see module doc)."""
-    friction_velocity: Positive = FRICTION_VELOCITY
+    friction_velocity: VelocityQPos = FRICTION_VELOCITY
     """Velocity scale of the tanh friction smoothing [m/s]."""
 
 
@@ -99,7 +103,7 @@ class LinearDamper(_DamperBase):
     """``F = c v`` [N]."""
 
     model: Literal["linear"] = "linear"
-    c: NonNeg
+    c: DampingQ
     """Damping coefficient [N s/m]."""
 
 
@@ -112,13 +116,13 @@ class DualRateDamper(_DamperBase):
     """
 
     model: Literal["dual_rate"] = "dual_rate"
-    c: NonNeg
+    c: DampingQ
     """Mean low-speed coefficient [N s/m]."""
     e_d: Annotated[float, Field(gt=-1, lt=1, allow_inf_nan=False)]
     """Asymmetry [-], -1 < e_d < 1: rebound c(1 + e_d), compression c(1 - e_d)."""
-    knee: NonNeg
+    knee: VelocityQ
     """End of the low-speed range, both directions [m/s] (0 = no low-speed range)."""
-    c_high: NonNeg
+    c_high: DampingQ
     """High-speed slope, both directions [N s/m]."""
     progressivity: Annotated[float, Field(gt=0, le=4, allow_inf_nan=False)] = 1.0
     """Low-speed exponent n [-] (1 linear, 2 quadratic)."""
@@ -132,17 +136,17 @@ class FourWayDamper(_DamperBase):
     """
 
     model: Literal["four_way"] = "four_way"
-    low_speed_compression: NonNeg
+    low_speed_compression: DampingQ
     """[N s/m]"""
-    low_speed_rebound: NonNeg
+    low_speed_rebound: DampingQ
     """[N s/m]"""
-    high_speed_compression: NonNeg
+    high_speed_compression: DampingQ
     """[N s/m]"""
-    high_speed_rebound: NonNeg
+    high_speed_rebound: DampingQ
     """[N s/m]"""
-    knee_compression: NonNeg
+    knee_compression: VelocityQ
     """[m/s]"""
-    knee_rebound: NonNeg
+    knee_rebound: VelocityQ
     """[m/s]"""
     progressivity: Annotated[float, Field(gt=0, le=4, allow_inf_nan=False)] = 1.0
 

@@ -27,6 +27,8 @@ from pydantic import Field
 from damperopt.models.dampers import DAMPER_MODELS, DamperSpec, parse_damper
 from damperopt.errors import InputError
 from damperopt.spec import Spec, load_document, parse
+from damperopt.units import quantity
+from damperopt.models.plausibility import check_vehicle
 
 __all__ = [
     "Inertia", "Aero", "BumpStop", "LateralTyre", "Tyre", "Axle", "Vehicle",
@@ -39,6 +41,14 @@ AXLES = ("front", "rear")
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+# Quantities a user may write with a unit ("61 N/mm", "270 kg", "25 mm"); SI numbers as before.
+Mass = Annotated[float, quantity("mass"), Field(gt=0, allow_inf_nan=False)]
+Length = Annotated[float, quantity("length"), Field(gt=0, allow_inf_nan=False)]
+LengthNonNeg = Annotated[float, quantity("length"), Field(ge=0, allow_inf_nan=False)]
+LengthSigned = Annotated[float, quantity("length"), Field(allow_inf_nan=False)]
+Stiffness = Annotated[float, quantity("stiffness"), Field(gt=0, allow_inf_nan=False)]
+Damping = Annotated[float, quantity("damping"), Field(ge=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)]
 ClosedFraction = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Sensitivity = Annotated[float, Field(gt=-1, lt=1, allow_inf_nan=False)]
@@ -68,9 +78,9 @@ class Aero(Spec):
 class BumpStop(Spec):
     """Bump stop at the damper."""
 
-    gap: NonNeg
+    gap: LengthNonNeg
     """Free travel in compression before contact [m]."""
-    rate: Positive
+    rate: Stiffness
     """Stiffness once in contact [N/m]."""
 
 
@@ -103,11 +113,11 @@ class LateralTyre(Spec):
 class Tyre(Spec):
     """Vertical (and optional lateral) tyre properties."""
 
-    radius: Positive | None = None
+    radius: Length | None = None
     """Loaded radius, also the unsprung-mass CG height [m]."""
-    vertical_rate: Positive
+    vertical_rate: Stiffness
     """[N/m]"""
-    vertical_damping: NonNeg = 0.0
+    vertical_damping: Damping = 0.0
     """[N s/m]"""
     lateral: LateralTyre | None = None
 
@@ -115,21 +125,21 @@ class Tyre(Spec):
 class Axle(Spec):
     """One axle (``front`` or ``rear``); per-wheel quantities."""
 
-    track: Positive | None = None
+    track: Length | None = None
     """[m]"""
-    corner_sprung_mass: Positive | None = None
+    corner_sprung_mass: Mass | None = None
     """Explicit corner sprung mass [kg]; otherwise derived from the whole-car keys."""
-    unsprung_mass: Positive | None = None
+    unsprung_mass: Mass | None = None
     """Per wheel [kg]; required by models with a wheel."""
-    spring_rate: Positive
+    spring_rate: Stiffness
     """At the spring/damper [N/m]."""
     motion_ratio: Positive
     """Wheel travel / damper travel [-]."""
     anti_roll_stiffness: NonNeg = 0.0
     """Roll stiffness the anti-roll bar adds at this axle [N m/rad]."""
-    roll_centre_height: Finite | None = None
+    roll_centre_height: LengthSigned | None = None
     """[m]"""
-    damper_stroke: Positive | None = None
+    damper_stroke: Length | None = None
     """Usable damper travel [m]."""
     bump_stop: BumpStop | None = None
     inertance: NonNeg = 0.0
@@ -142,13 +152,13 @@ class Vehicle(Spec):
     """A whole vehicle document; whole-car keys optional for single-corner use."""
 
     name: str = "vehicle"
-    sprung_mass: Positive | None = None
+    sprung_mass: Mass | None = None
     """Whole-car sprung mass, driver included [kg]."""
-    wheelbase: Positive | None = None
+    wheelbase: Length | None = None
     """[m]"""
     weight_distribution_front: Fraction | None = None
     """Share of the static sprung weight on the front axle [-], 0 < . < 1."""
-    cg_height: Positive | None = None
+    cg_height: Length | None = None
     """Sprung-mass CG above ground, static [m]."""
     inertia: Inertia | None = None
     steering_ratio: Positive | None = None
@@ -156,6 +166,8 @@ class Vehicle(Spec):
     aero: Aero | None = None
     front: Axle | None = None
     rear: Axle | None = None
+    allow_implausible: list[str] = []
+    """Dotted paths exempt from the plausibility check (an unusual car), e.g. ``[front.spring_rate]``."""
 
     @pydantic.model_validator(mode="after")
     def _one_axle(self) -> "Vehicle":
@@ -194,7 +206,12 @@ def parse_vehicle(data: Any, where: str = "") -> Vehicle:
             raw = dict(raw)
             raw["damper"] = parse_damper(raw["damper"], f"{prefix}{axle}.damper")
             data[axle] = raw
-    return parse(Vehicle, data, where)
+    vehicle = parse(Vehicle, data, where)
+    try:
+        check_vehicle(vehicle, set(vehicle.allow_implausible))
+    except InputError as exc:
+        raise InputError(f"{prefix}{exc}" if prefix else str(exc), field=f"{prefix}{exc.field}") from None
+    return vehicle
 
 
 def load_vehicle(path_or_dict: str | Path | dict | Vehicle, overrides: Sequence[str] = ()) -> Vehicle:

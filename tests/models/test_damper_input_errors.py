@@ -61,7 +61,7 @@ CASES = [
     ("unknown vehicle key", lambda: parse_vehicle(vehicle_with("front.sprng_rate", 1)),
      r"front\.sprng_rate: unknown key \(allowed keys: .*spring_rate"),
     ("unknown top-level key", lambda: parse_vehicle({**VEHICLE, "colour": "orange"}),
-     r"colour: unknown key \(allowed keys: aero, cg_height"),
+     r"colour: unknown key \(allowed keys: aero, allow_implausible, cg_height"),
     ("unknown damper key", lambda: parse_vehicle(vehicle_with("front.damper.kne", 0.05)),
      r"front\.damper\.kne: unknown key"),
     ("mass <= 0", lambda: parse_vehicle(vehicle_with("sprung_mass", 0)),

@@ -46,7 +46,7 @@ def test_single_corner_vehicle():
         require_fields(v, ["front.unsprung_mass"], "the quarter-car model")
     with pytest.raises(InputError, match=r"rear: required field is missing"):
         corner_sprung_mass(v, "rear")
-    v2 = parse_vehicle({"front": {"spring_rate": 1, "motion_ratio": 1, "damper": {"model": "linear", "c": 1}}})
+    v2 = parse_vehicle({"front": {"spring_rate": 61000, "motion_ratio": 1, "damper": {"model": "linear", "c": 3000}}})
     with pytest.raises(InputError, match="front.corner_sprung_mass: required field is missing .give it, or both sprung_mass"):
         corner_sprung_mass(v2, "front")
 
