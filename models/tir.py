@@ -306,7 +306,8 @@ def _units(sections, lines, source) -> dict[str, float]:
         try:
             factors[base] = unit_factor(unit.replace("_", " "), _KIND[base], f"UNITS.{base}")
         except InputError as exc:
-            raise InputError(f"{where}: [UNITS] {base} = '{unit}': {exc}", field=f"UNITS.{base}") from None
+            msg = str(exc).removeprefix(f"UNITS.{base}: ")
+            raise InputError(f"{where}: [UNITS] {base} = '{unit}': {msg}", field=f"UNITS.{base}") from None
     return factors
 
 
