@@ -49,7 +49,7 @@ import numpy as np
 
 from damperopt.models.tir import TyreProperties
 
-__all__ = ["fx0", "fy0", "forces", "slip_stiffness", "cornering_stiffness", "camber_stiffness",
+__all__ = ["fx0", "fy0", "forces", "slip_stiffness", "cornering_stiffness", "camber_stiffness", "show_document",
            "peak_mu", "relaxation_lengths", "DEFAULT_RELAXATION_LENGTH", "EPS"]
 
 #: The small numbers that keep B = K/(C D) finite at Fz = 0 (as MFeval's epsilon).
@@ -350,3 +350,90 @@ def relaxation_lengths(tyre: TyreProperties, fz, gamma=0.0, pressure=None):
         sa = (p["PTY1"] * np.sin(2 * np.arctan(fz_ / (p["PTY2"] * fz0))) * (1 - p["PKY3"] * np.abs(gy)) * r0
               * p["LFZO"] * p["LSGAL"] if p["PTY1"] and p["PTY2"] else np.full_like(fz_, d))
     return np.broadcast_arrays(np.asarray(sk, float), np.asarray(sa, float))
+
+
+# ---------------------------------------------------------------- the `tyre show` document
+#: Default points of ``tyre show`` (slip angle [deg], slip ratio [-]).
+DEFAULT_SLIP_ANGLES_DEG = (-12.0, -8.0, -6.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0)
+DEFAULT_SLIP_RATIOS = (-0.2, -0.1, -0.05, -0.02, 0.0, 0.02, 0.05, 0.1, 0.2)
+#: The three loads of ``tyre show``, as multiples of the central load.
+LOAD_FACTORS = (0.5, 1.0, 1.5)
+
+AXES_NOTE = ("ISO-W (TYDEX W-axis) contact axes, as the property file assumes: x forward along the wheel "
+             "heading, y to the left, z up; slip angle and slip ratio as the file defines them (kappa > 0 "
+             "driving gives Fx > 0; with this file's sign of PKY1 a positive slip angle gives {fy_sign} Fy); "
+             "camber gamma > 0 is the inclination of the ISO-W y axis (top of the wheel to the right); "
+             "forces at the file's reference speed, turn slip ignored")
+
+
+def show_document(tyre: TyreProperties, load: float | None = None, camber_deg: float = 0.0,
+                  slip_angles_deg=DEFAULT_SLIP_ANGLES_DEG, slip_ratios=DEFAULT_SLIP_RATIOS) -> dict:
+    """The JSON document of ``damperopt tyre show`` (SI, JSON-ready).
+
+    Parameters
+    ----------
+    tyre : TyreProperties
+    load : float, optional
+        Central load [N] (default FNOMIN); the document has the loads
+        :data:`LOAD_FACTORS` x ``load``.
+    camber_deg : float, optional
+        Inclination angle [deg].
+    slip_angles_deg, slip_ratios : sequence of float
+        Points of the pure-slip curves Fy(alpha) [deg] and Fx(kappa) [-].
+
+    Returns
+    -------
+    dict
+        File facts, the axes note, and per load: ``slip_angle_deg`` with ``fy_N``,
+        ``slip_ratio`` with ``fx_N``, ``cornering_stiffness_N_per_rad``,
+        ``slip_stiffness_N``, ``camber_stiffness_N_per_rad``, ``peak_mu`` (lateral),
+        ``peak_mu_longitudinal`` and the relaxation lengths.
+    """
+    from damperopt.errors import InputError
+
+    centre = tyre.nominal_load if load is None else float(load)
+    if not (np.isfinite(centre) and centre > 0):
+        raise InputError(f"load = {load!r}: must be a finite load > 0 [N]", field="load")
+    if not np.isfinite(camber_deg) or abs(camber_deg) > 30:
+        raise InputError(f"camber = {camber_deg!r}: must be within -30..30 deg", field="camber")
+    sa = np.asarray(slip_angles_deg, float)
+    sr = np.asarray(slip_ratios, float)
+    if sa.size == 0 or not np.all(np.isfinite(sa)) or np.any(np.abs(sa) > 90):
+        raise InputError(f"slip-angles = {list(slip_angles_deg)}: must be finite angles within -90..90 deg",
+                         field="slip_angles")
+    if sr.size == 0 or not np.all(np.isfinite(sr)) or np.any(np.abs(sr) > 1):
+        raise InputError(f"slip-ratios = {list(slip_ratios)}: must be finite ratios within -1..1",
+                         field="slip_ratios")
+    g = np.radians(camber_deg)
+    loads = []
+    for fz in (f * centre for f in LOAD_FACTORS):
+        sk, sa_len = relaxation_lengths(tyre, fz, g)
+        loads.append({
+            "fz_N": float(fz),
+            "slip_angle_deg": [float(x) for x in sa],
+            "fy_N": [float(x) for x in fy0(tyre, fz, np.radians(sa), g)],
+            "slip_ratio": [float(x) for x in sr],
+            "fx_N": [float(x) for x in fx0(tyre, fz, sr, g)],
+            "cornering_stiffness_N_per_rad": float(cornering_stiffness(tyre, fz, g)),
+            "slip_stiffness_N": float(slip_stiffness(tyre, fz)),
+            "camber_stiffness_N_per_rad": float(camber_stiffness(tyre, fz)),
+            "peak_mu": float(peak_mu(tyre, fz, g)[0]),
+            "peak_mu_longitudinal": float(peak_mu(tyre, fz, g, "longitudinal")[0]),
+            "relaxation_length_longitudinal_m": float(sk),
+            "relaxation_length_lateral_m": float(sa_len),
+        })
+    kya = cornering_stiffness(tyre, tyre.nominal_load)
+    return {
+        "file": tyre.source,
+        "fittyp": tyre.fittyp,
+        "magic_formula_version": tyre.version,
+        "tyre_side": tyre.tyre_side,
+        "axes": AXES_NOTE.format(fy_sign="a negative" if kya < 0 else "a positive"),
+        "nominal_load_N": tyre.nominal_load,
+        "unloaded_radius_m": tyre.unloaded_radius,
+        "vertical_stiffness_N_per_m": tyre.vertical_stiffness,
+        "camber_deg": float(camber_deg),
+        "pressure_Pa": tyre.coefficients()["INFLPRES"] or None,
+        "unknown_keys": list(tyre.unknown),
+        "loads": loads,
+    }

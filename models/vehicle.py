@@ -111,8 +111,19 @@ class LateralTyre(Spec):
 
 
 class Tyre(Spec):
-    """Vertical (and optional lateral) tyre properties."""
+    """Vertical (and optional lateral) tyre properties.
 
+    ``model: tir`` with ``file:`` (a TNO/MF-Tyre property file, relative to the vehicle
+    file): ``vertical_rate``, ``vertical_damping`` and ``radius`` the vehicle omits are taken
+    from the file (VERTICAL_STIFFNESS, VERTICAL_DAMPING, and the loaded radius at the
+    nominal load UNLOADED_RADIUS - FNOMIN / VERTICAL_STIFFNESS); values the vehicle states
+    win. See docs/tyres.md.
+    """
+
+    model: Literal["simple", "tir"] = "simple"
+    """``simple`` (the values here) or ``tir`` (a property file fills what is omitted)."""
+    file: str | None = None
+    """Property file of ``model: tir``; resolved to an absolute path when the vehicle is read."""
     radius: Length | None = None
     """Loaded radius, also the unsprung-mass CG height [m]."""
     vertical_rate: Stiffness
@@ -120,6 +131,38 @@ class Tyre(Spec):
     vertical_damping: Damping = 0.0
     """[N s/m]"""
     lateral: LateralTyre | None = None
+
+    @pydantic.model_validator(mode="after")
+    def _tir_needs_file(self) -> "Tyre":
+        if (self.model == "tir") != (self.file is not None):
+            raise ValueError("'file' (a .tir property file) is required by model 'tir' and allowed only with it")
+        return self
+
+
+def _resolve_tir_tyres(data: dict, base_dir: Path, prefix: str) -> dict:
+    """Fill the omitted vertical tyre values of ``model: tir`` tyres from their property files."""
+    from damperopt.models.tir import read_tir
+
+    for axle in AXLES:
+        raw = data.get(axle)
+        tyre = raw.get("tyre") if isinstance(raw, dict) else None
+        if not (isinstance(tyre, dict) and tyre.get("model") == "tir" and isinstance(tyre.get("file"), str)):
+            continue
+        path = Path(tyre["file"])
+        path = path if path.is_absolute() else base_dir / path
+        try:
+            props = read_tir(path)
+        except InputError as exc:
+            raise InputError(f"{prefix}{axle}.tyre.file = '{tyre['file']}': {exc}",
+                             field=f"{prefix}{axle}.tyre.file") from None
+        tyre = dict(tyre, file=str(path.resolve()))
+        if props.vertical_stiffness:
+            tyre.setdefault("vertical_rate", props.vertical_stiffness)
+            tyre.setdefault("radius", props.unloaded_radius - props.nominal_load / props.vertical_stiffness)
+        if props.vertical_damping is not None:
+            tyre.setdefault("vertical_damping", props.vertical_damping)
+        data[axle] = dict(raw, tyre=tyre)
+    return data
 
 
 class Axle(Spec):
@@ -176,7 +219,7 @@ class Vehicle(Spec):
         return self
 
 
-def parse_vehicle(data: Any, where: str = "") -> Vehicle:
+def parse_vehicle(data: Any, where: str = "", base_dir: str | Path | None = None) -> Vehicle:
     """Validate a vehicle mapping.
 
     Parameters
@@ -184,6 +227,8 @@ def parse_vehicle(data: Any, where: str = "") -> Vehicle:
     data : mapping or Vehicle
     where : str, optional
         Prefix for field paths (``"vehicle"`` when the vehicle is embedded in a job).
+    base_dir : path, optional
+        Folder that relative ``tyre.file`` paths start from (default: the working folder).
 
     Returns
     -------
@@ -206,6 +251,7 @@ def parse_vehicle(data: Any, where: str = "") -> Vehicle:
             raw = dict(raw)
             raw["damper"] = parse_damper(raw["damper"], f"{prefix}{axle}.damper")
             data[axle] = raw
+    data = _resolve_tir_tyres(data, Path(base_dir) if base_dir is not None else Path.cwd(), prefix)
     vehicle = parse(Vehicle, data, where)
     try:
         check_vehicle(vehicle, set(vehicle.allow_implausible))
@@ -238,7 +284,7 @@ def load_vehicle(path_or_dict: str | Path | dict | Vehicle, overrides: Sequence[
     try:
         if overrides:
             data = apply_overrides(data, overrides)
-        return parse_vehicle(data)
+        return parse_vehicle(data, base_dir=Path(path_or_dict).parent)
     except InputError as exc:
         raise InputError(f"{path_or_dict}: {exc}", field=exc.field) from None
 
