@@ -45,7 +45,7 @@ DAMPERS = tuple(f"damper_{c}" for c in CORNERS)
 #: damperopt channel -> quantity its unit must have
 CHANNELS: dict[str, str] = {
     "time": "time", **{d: "length" for d in DAMPERS}, "speed": "velocity", "ax": "acceleration",
-    "ay": "acceleration", "yaw_rate": "angular_rate", "steering_wheel_angle": "angle",
+    "ay": "acceleration", "yaw_rate": "angular_velocity", "steering_wheel_angle": "angle",
 }
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from damperopt.errors import InputError
 from damperopt.models.logs.channel_map import CHANNELS, DEFAULT_NAMES, ChannelMap, load_channel_map
 from damperopt.models.logs.readers import RawLog, read_raw
-from damperopt.models.logs.units import normalise_unit, to_si
+from damperopt.models.logs.units import SI_UNITS, normalise_unit, to_si
 
 __all__ = ["Log", "load_log", "from_arrays", "GAP_FACTOR"]
 
@@ -144,8 +144,7 @@ def from_arrays(time, channels: dict, units: dict | None = None, source: str = "
 
 
 def _si_unit(name: str) -> str:
-    from damperopt.models.logs.units import QUANTITY_SI
-    return QUANTITY_SI[CHANNELS[name]] if name in CHANNELS else ""
+    return SI_UNITS[CHANNELS[name]] if name in CHANNELS else ""
 
 
 def load_log(source, channel_map=None, gap_factor: float = GAP_FACTOR, name: str | None = None) -> Log:
