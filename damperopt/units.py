@@ -15,9 +15,13 @@ from __future__ import annotations
 import functools
 import math
 import re
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from damperopt.errors import InputError
+
+if TYPE_CHECKING:  # imported lazily at run time (building a registry costs ~0.5 s)
+    import pint
+    from pydantic import BeforeValidator
 
 __all__ = ["SI_UNITS", "registry", "to_si", "unit_factor", "split_header", "quantity"]
 
@@ -39,11 +43,11 @@ SI_UNITS: dict[str, str] = {
 
 
 @functools.lru_cache(maxsize=1)
-def registry():
+def registry() -> pint.UnitRegistry[Any]:
     """The process's pint registry (built on first use, then shared; it is read-only here)."""
     import pint
 
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg: pint.UnitRegistry[Any] = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     # Spellings found in dyno and logger exports.
     ureg.define("kph = kilometer / hour")
     return ureg
@@ -143,7 +147,7 @@ def split_header(header: str) -> tuple[str, str | None]:
     return header.strip().lower(), None
 
 
-def quantity(kind: str):
+def quantity(kind: str) -> BeforeValidator:
     """A pydantic ``BeforeValidator`` that reads numbers (SI) or texts with a unit.
 
     Use as ``Annotated[float, quantity("stiffness"), Field(gt=0)]``: ``"61 N/mm"``
