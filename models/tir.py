@@ -28,7 +28,9 @@ Rules applied here (those of the MF-Tyre/MF-Swift and Adams property-file format
 * Required keys (:data:`REQUIRED`) missing are an error naming the section and key;
   a required section missing is an error naming the section (and the line where its
   keys were found under another section, if they were).
-* ``FITTYP`` must be one of :data:`FITTYP_VERSIONS`; a key defined twice in one
+* ``FITTYP`` must be one of :data:`FITTYP_VERSIONS` (a file without it whose
+  ``PROPERTY_FILE_FORMAT`` is one of :data:`PROPERTY_FILE_FORMATS`, e.g. ``'PAC2002'``,
+  is read as that version, noted in :attr:`TyreProperties.notes`); a key defined twice in one
   section is an error naming both lines.
 
 Every error is an :class:`~damperopt.errors.InputError` whose message starts with
@@ -54,7 +56,7 @@ from typing import Mapping
 
 from damperopt.errors import InputError
 
-__all__ = ["TyreProperties", "read_tir", "parse_tir", "FITTYP_VERSIONS", "KNOWN_KEYS", "REQUIRED",
+__all__ = ["TyreProperties", "read_tir", "parse_tir", "FITTYP_VERSIONS", "PROPERTY_FILE_FORMATS", "KNOWN_KEYS", "REQUIRED",
            "DIMENSIONS", "SCALING_DEFAULT"]
 
 #: FITTYP -> the Magic Formula version whose equations are used.
@@ -111,6 +113,11 @@ KNOWN_KEYS: Mapping[str, frozenset[str]] = MappingProxyType({k: frozenset(v) for
     "TURNSLIP_COEFFICIENTS": _n("PDXP", 3) + ("PKYP1",) + _n("PDYP", 4) + _n("PHYP", 4) + _n("PECP", 2)
                              + ("QDTP1",) + _n("QCRP", 2) + ("QBRP1",) + _n("QDRP", 2),
 }.items()})
+
+#: PROPERTY_FILE_FORMAT values that stand for a FITTYP when a file gives none (PAC2002
+#: files written by Adams often omit FITTYP).
+PROPERTY_FILE_FORMATS: Mapping[str, int] = MappingProxyType({"PAC2002": 6, "MF_52": 6, "MF52": 6,
+                                                             "MF_61": 61, "MF61": 61, "MF_62": 62, "MF62": 62})
 
 #: Sections whose content is a table, kept as raw rows.
 TABLE_SECTIONS = frozenset({"SHAPE", "DEFLECTION_LOAD_CURVE", "LOADED_RADIUS_CURVE", "BOTTOMING_CURVE"})
@@ -185,6 +192,8 @@ class TyreProperties:
         (kept in :attr:`sections`, not used by the equations).
     unit_factors : Mapping[str, float]
         SI factor of each ``[UNITS]`` base unit (1.0 for SI files).
+    notes : tuple[str, ...]
+        What the reader assumed (a FITTYP taken from PROPERTY_FILE_FORMAT).
     """
 
     source: str
@@ -195,6 +204,7 @@ class TyreProperties:
     lines: Mapping[tuple[str, str], int] = field(default_factory=lambda: MappingProxyType({}))
     unknown: tuple[str, ...] = ()
     unit_factors: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    notes: tuple[str, ...] = ()
 
     def get(self, section: str, key: str, default: float | None = None):
         """The value of ``[section] key`` (case-insensitive), or ``default``."""
@@ -383,6 +393,13 @@ def parse_tir(text: str, source: str = "<text>") -> TyreProperties:
         raise InputError(f"{source}: section [MODEL] missing (it must give FITTYP, the Magic Formula "
                          f"version: one of {sorted(FITTYP_VERSIONS)})", field="MODEL")
     fit = sections["MODEL"].get("FITTYP")
+    notes: list[str] = []
+    fmt = sections["MODEL"].get("PROPERTY_FILE_FORMAT")
+    if fit is None and isinstance(fmt, str) and fmt.upper().replace("-", "_") in PROPERTY_FILE_FORMATS:
+        fit = float(PROPERTY_FILE_FORMATS[fmt.upper().replace("-", "_")])
+        lines[("MODEL", "FITTYP")] = lines[("MODEL", "PROPERTY_FILE_FORMAT")]
+        notes.append(f"line {lines[('MODEL', 'PROPERTY_FILE_FORMAT')]}: FITTYP absent; PROPERTY_FILE_FORMAT = "
+                     f"'{fmt}' read as FITTYP {int(fit)} (MF {FITTYP_VERSIONS[int(fit)]})")
     if fit is None:
         raise InputError(f"{source}:{section_line['MODEL']}: [MODEL] FITTYP missing (the Magic Formula "
                          f"version: one of {sorted(FITTYP_VERSIONS)})", field="MODEL.FITTYP")
@@ -404,7 +421,7 @@ def parse_tir(text: str, source: str = "<text>") -> TyreProperties:
             raise InputError(f"{source}: section [{sec}] missing (required for keys {', '.join(keys)}){hint}",
                              field=sec)
         for key in keys:
-            if key in sections[sec]:
+            if key in sections[sec] or (sec, key) == ("MODEL", "FITTYP"):  # FITTYP checked above
                 continue
             for n, s, k in unknown_keys:
                 if s == sec and difflib.get_close_matches(k, [key], n=1, cutoff=0.75):
@@ -413,7 +430,7 @@ def parse_tir(text: str, source: str = "<text>") -> TyreProperties:
             raise InputError(f"{source}:{section_line[sec]}: [{sec}] {key} missing (required by the Magic "
                              f"Formula; the section starts at line {section_line[sec]})", field=f"{sec}.{key}")
         for key in keys:
-            if not isinstance(sections[sec][key], float):
+            if (sec, key) != ("MODEL", "FITTYP") and not isinstance(sections[sec][key], float):
                 raise InputError(f"{source}:{lines[(sec, key)]}: [{sec}] {key} = '{sections[sec][key]}': "
                                  f"must be a number", field=f"{sec}.{key}")
 
@@ -441,7 +458,7 @@ def parse_tir(text: str, source: str = "<text>") -> TyreProperties:
     return TyreProperties(source=source, fittyp=fittyp, version=FITTYP_VERSIONS[fittyp], sections=frozen,
                           tables=MappingProxyType({s: tuple(r) for s, r in tables.items()}),
                           lines=MappingProxyType(dict(lines)), unknown=tuple(unknown),
-                          unit_factors=MappingProxyType(factors))
+                          unit_factors=MappingProxyType(factors), notes=tuple(notes))
 
 
 def read_tir(path: str | Path) -> TyreProperties:
