@@ -6,8 +6,9 @@ on one uniform time grid:
 
 - The time channel must increase; repeated time stamps are dropped (reported); a
   step back in time is refused.
-- The grid rate is the nominal rate of the time channel, ``1 / median(dt)`` (rounded
-  to a whole hertz when within 1 %). The grid starts at the first time stamp; times
+- The grid rate is the nominal rate of the time channel: 1 / the mean of the time
+  steps within 0.5-1.5 of the median step (so jitter averages out and dropped samples
+  or gaps do not count), rounded to a whole hertz when within 1 %. The grid starts at the first time stamp; times
   are reported from 0.
 - Each channel is resampled from *its own* finite samples by linear interpolation, so
   a channel logged slower than the export rate (empty cells between its samples) and
@@ -213,7 +214,9 @@ def _build(raw: RawLog, cmap: ChannelMap, gap_factor: float) -> Log:
     t = t[keep]
     rows = rows[keep]
     d = np.diff(t)
-    dt = float(np.median(d))
+    med = np.median(d)
+    regular = d[(d >= 0.5 * med) & (d <= 1.5 * med)]
+    dt = float(np.mean(regular))  # the mean regular step: robust to jitter, dropped samples and gaps
     rate = _nominal_rate(dt)
     n = int(np.floor((t[-1] - t[0]) * rate + 1e-9)) + 1
     grid = t[0] + np.arange(n) / rate
