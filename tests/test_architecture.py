@@ -240,14 +240,17 @@ def test_no_dead_relative_links(doc):
     assert not dead, f"{doc.relative_to(ROOT)} points to paths the repository does not contain: {dead}"
 
 
-OUTSIDE = re.compile(r"(?<![\w/])(?:spec/(?:vehicle|scenarios|jobs|interfaces)\.md|\.\./shared|shared/(?:spec|seeds|reference)"
-                     r"|seeds/\d{3}_|seed-data\.md|DESIGN\.md)")
+#: Files of the material the project was built from, which a clone does not contain: the
+#: wave-1 specifications (now docs/), the shared folder, the source documents by their file
+#: number (cite them by author and title: docs/references.md) and the reference-data file.
+OUTSIDE = re.compile(r"(?<![\w/])spec/(?:vehicle|scenarios|jobs|interfaces)\.md|\.\./shared|shared/(?:spec|seeds|reference)"
+                     r"|seeds/\d{3}_|seed-data\.md|DESIGN\.md|\b[Ss]eed 00\d\b")
 
 
 def test_no_references_to_files_outside_the_repository():
     """The project's documents and code cite only what a clone contains (docs/ for the specs)."""
-    files = DOCS + [p for p in ROOT.rglob("*.py")
-                    if not {".venv", "results", "build", ".git"} & set(p.relative_to(ROOT).parts)]
+    files = DOCS + sorted((ROOT / "examples").glob("*.y*ml")) + [
+        p for p in ROOT.rglob("*.py") if not {".venv", "results", "build", ".git"} & set(p.relative_to(ROOT).parts)]
     bad = []
     for f in files:
         for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
