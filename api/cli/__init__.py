@@ -2,7 +2,10 @@
 
 Exit status: 0 success; 2 bad input (the message names the file, the field path
 and the allowed range); 1 anything else. Each sub-command lives in its own module
-under :mod:`damperopt.api.cli.commands` and registers itself through ``add_parser``.
+under :mod:`damperopt.api.cli.commands` and registers itself through ``add_parser``;
+each parses its arguments, makes one library call and prints. Nothing heavy is
+imported before a command runs: ``damperopt --help`` and ``--version`` answer at
+once.
 """
 
 from __future__ import annotations
@@ -16,11 +19,21 @@ from damperopt.api.cli.commands import COMMAND_MODULES
 from damperopt.errors import InputError
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("damperopt")
+    except PackageNotFoundError:  # pragma: no cover - a source tree without metadata
+        return "0+unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="damperopt",
         description="Damper-setting optimisation: roads, ride and handling models, windows, revalving specs.",
     )
+    parser.add_argument("--version", action="version", version=f"damperopt {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in COMMAND_MODULES:
         module.add_parser(sub)

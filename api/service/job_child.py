@@ -7,6 +7,11 @@ output; anything else printed goes to its log (standard error). It watches its p
 and kills its own process group if the parent dies, so a ``kill -9`` of a worker
 leaves no simulation running.
 
+The job is run by the :class:`~damperopt.api.service.runner.JobRunner` named by
+``--runner package.module:attribute`` (resolved by ``load_runner``, as the
+supervisor did when it started); ``result.json`` is written from what it returns
+by :func:`damperopt.api.service.jobspec.write_result`.
+
 Messages: ``{"progress": [done, total, message]}``, then exactly one of
 ``{"ok": {"evaluations": n}}`` or ``{"error": {"code": ..., "message": ...}}``.
 """
@@ -14,7 +19,6 @@ Messages: ``{"progress": [done, total, message]}``, then exactly one of
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
 import signal
@@ -23,6 +27,8 @@ import threading
 import time
 import traceback
 from pathlib import Path
+
+from damperopt.jsonio import dumps
 
 
 JOB_NICENESS = 10
@@ -42,21 +48,14 @@ def _watch_parent(ppid: int, interval: float = 0.25) -> None:
     threading.Thread(target=loop, name="parent-watch", daemon=True).start()
 
 
-def _runner(module: str):
-    mod = importlib.import_module(module)
-    run = getattr(mod, "run_job", None)
-    if run is None:  # the optimiser keeps run_job in optimizer.run
-        run = importlib.import_module("damperopt.optimizer.run").run_job
-    return mod, run
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m damperopt.api.service.job_child")
+    ap.add_argument("--runner", required=True, metavar="PACKAGE.MODULE:ATTRIBUTE",
+                    help="entry point of the JobRunner (damperopt.api.service.runner.load_runner)")
     ap.add_argument("--job-id", required=True)
     ap.add_argument("--attempt", type=int, required=True)
     ap.add_argument("--spec", required=True, type=Path)
     ap.add_argument("--out", required=True, type=Path)
-    ap.add_argument("--module", default="damperopt.optimizer.jobs")
     ap.add_argument("--n-jobs", type=int, default=1)
     ap.add_argument("--backend", default="loky")
     ap.add_argument("--scheduler", default=None)
@@ -75,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
 
     def send(msg: dict) -> None:
         with lock:
-            proto.write(json.dumps(msg, allow_nan=False) + "\n")
+            proto.write(dumps(msg, indent=None) + "\n")
             proto.flush()
 
     last = [0.0]
@@ -87,29 +86,29 @@ def main(argv: list[str] | None = None) -> int:
         last[0] = now
         send({"progress": [int(done), int(total), str(message)[:200]]})
 
-    from damperopt.api.service.jobspec import finite, fsync_tree, write_json_atomic
+    from damperopt.api.service.jobspec import write_result
+    from damperopt.api.service.runner import load_runner
     from damperopt.errors import InputError
+    from damperopt.jsonio import fsync_tree
 
+    failures: tuple[type[Exception], ...] = ()
     try:
-        mod, run = _runner(args.module)
-        data = json.loads(args.spec.read_text(encoding="utf-8"))
-        job = mod.parse_job(data)
-        kwargs = {"n_jobs": args.n_jobs, "backend": args.backend}
-        if args.scheduler:
-            kwargs["scheduler"] = args.scheduler
+        runner = load_runner(args.runner)
+        failures = runner.failures
+        job = runner.parse(json.loads(args.spec.read_text(encoding="utf-8")))
         args.out.mkdir(parents=True, exist_ok=True)
-        result = run(job, args.out, progress=progress, **kwargs)
-        # the stored result is strict JSON whatever the runner wrote
-        write_json_atomic(args.out / "result.json", finite(result))
+        result = runner.run(job, args.out, progress=progress, n_jobs=args.n_jobs, backend=args.backend,
+                            scheduler=args.scheduler)
+        doc = write_result(args.out, result)  # the stored result is strict JSON whatever the runner wrote
         fsync_tree(args.out)
-        send({"ok": {"evaluations": result.get("evaluations") if isinstance(result, dict) else None}})
+        send({"ok": {"evaluations": doc.get("evaluations")}})
         return 0
     except InputError as exc:
         send({"error": {"code": "invalid_job", "message": str(exc)}})
         return 3
     except Exception as exc:  # noqa: BLE001 - reported to the supervisor, traceback to the log
         traceback.print_exc()
-        code = "job_failed" if type(exc).__name__ == "JobFailed" else "error"
+        code = "job_failed" if isinstance(exc, failures) else "error"
         send({"error": {"code": code, "message": f"{type(exc).__name__}: {exc}"}})
         return 4
 

@@ -1,58 +1,49 @@
-"""``damperopt nightly JOBS_DIR [--results results/]``: run every job file in a folder.
+"""The nightly runner: every job file in a folder, each result once (``damperopt nightly``).
 
-* every ``*.yaml``, ``*.yml`` and ``*.json`` in ``JOBS_DIR`` (sorted; not recursive) is a job;
+* every ``*.yaml``, ``*.yml`` and ``*.json`` in ``jobs_dir`` (sorted; not recursive) is a job;
 * a job whose spec hash already has a result anywhere under ``results/<date>/`` is
   skipped (the result is a pure function of the spec and the package version);
 * each job is written to ``results/<YYYY-MM-DD>/<job-name>/`` through a temporary
   folder renamed into place, so a killed run leaves no half-written result, and a new
   run resumes where it stopped (finished jobs are found by their hash);
 * ``results/<YYYY-MM-DD>/index.json`` and ``index.md`` list every job file with its
-  status (``succeeded``, ``skipped``, ``failed``, ``invalid``), rewritten after each job;
-* exit status 1 if any job failed or was invalid, else 0.
+  status (``succeeded``, ``skipped``, ``failed``, ``invalid``), rewritten after each job.
+
+Jobs run in this process through the :class:`~damperopt.api.service.runner.JobRunner`
+the caller hands in; ``result.json`` is written by
+:func:`~damperopt.api.service.jobspec.write_result`, as for the worker.
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
 import datetime as dt
 import fcntl
 import json
 import os
 import re
 import shutil
-import sys
 import time
 import uuid
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
+from typing import Any
 
+from damperopt.api.service.jobspec import safe_name, write_result
+from damperopt.api.service.runner import JobRunner, ProgressFn
 from damperopt.errors import InputError
+from damperopt.jsonio import fsync_dir, fsync_tree, write_json_atomic, write_text_atomic
+from damperopt.spec import load_document
+
+__all__ = ["run_nightly", "known_results", "index_markdown", "DATE_RE", "JOB_SUFFIXES", "STATUSES"]
 
 DATE_RE = re.compile(r"\d{4}-\d{2}-\d{2}")
 JOB_SUFFIXES = (".yaml", ".yml", ".json")
+STATUSES = ("succeeded", "skipped", "failed", "invalid")
 
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("nightly", help="run every job file in a folder; skip specs that already have a result",
-                       description="Run every job file (*.yaml, *.yml, *.json) in JOBS_DIR into "
-                                   "RESULTS/<YYYY-MM-DD>/<job-name>/, skipping jobs whose spec hash already has a "
-                                   "result, and write RESULTS/<YYYY-MM-DD>/index.{json,md}. Resumable after an "
-                                   "interruption. Exit status 1 if any job failed.")
-    p.add_argument("jobs_dir", metavar="JOBS_DIR", type=Path)
-    p.add_argument("--results", metavar="DIR", type=Path, default=Path("results"),
-                   help="results folder (default results/)")
-    p.add_argument("--date", metavar="YYYY-MM-DD", help="the run's folder name (default: today, local time)")
-    p.add_argument("--workers", type=int, default=1, metavar="N", help="joblib workers inside each job")
-    p.add_argument("--backend", choices=("loky", "dask"), default=None,
-                   help="joblib backend of each job (default DAMPEROPT_BACKEND or loky)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="dask.distributed scheduler address (with --backend dask; default DAMPEROPT_SCHEDULER)")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    p.set_defaults(func=run)
-
-
-def _say(args, text: str) -> None:
-    if not args.quiet:
-        print(text, file=sys.stderr, flush=True)
+#: ``progress(label, total)``: a context manager yielding the job's progress callable (or None).
+ProgressFactory = Callable[[str, int], AbstractContextManager[ProgressFn | None]]
 
 
 def known_results(results: Path) -> dict[str, str]:
@@ -69,7 +60,7 @@ def known_results(results: Path) -> dict[str, str]:
                 continue
             try:
                 h = json.loads(f.read_text(encoding="utf-8")).get("spec_hash")
-            except (OSError, ValueError):
+            except (OSError, ValueError, AttributeError):
                 continue
             if isinstance(h, str):
                 mtime = f.stat().st_mtime
@@ -78,7 +69,8 @@ def known_results(results: Path) -> dict[str, str]:
     return {h: p for h, (_, p) in out.items()}
 
 
-def _index_md(index: dict) -> str:
+def index_markdown(index: dict) -> str:
+    """``index.md``: the run's jobs as a Markdown table."""
     s = index["summary"]
     lines = [f"# Nightly run {index['date']}", "",
              f"Jobs from `{index['jobs_dir']}`: {s['succeeded']} succeeded, {s['skipped']} skipped "
@@ -98,118 +90,140 @@ def _index_md(index: dict) -> str:
 
 
 def _write_index(day_dir: Path, index: dict) -> None:
-    from damperopt.api.service.jobspec import write_json_atomic, write_text_atomic
-
-    counts = {k: 0 for k in ("succeeded", "skipped", "failed", "invalid")}
+    counts = {k: 0 for k in STATUSES}
     for e in index["jobs"]:
         counts[e["status"]] += 1
     index["summary"] = counts
     write_json_atomic(day_dir / "index.json", index)
-    write_text_atomic(day_dir / "index.md", _index_md(index))
+    write_text_atomic(day_dir / "index.md", index_markdown(index))
 
 
-def run(args: argparse.Namespace) -> int:
-    from damperopt.api.service.jobspec import JOB_MODULE, finite, fsync_dir, fsync_tree, job_module, safe_name, write_json_atomic
-    from damperopt.api.service.settings import load_settings
-    from damperopt.spec import load_document
+def _no_progress(_label: str, _total: int) -> AbstractContextManager[ProgressFn | None]:
+    return contextlib.nullcontext(None)
 
-    settings = load_settings(backend=args.backend, scheduler=args.scheduler)
-    jobs_dir: Path = args.jobs_dir
+
+def run_nightly(jobs_dir: Path, results: Path, runner: JobRunner, *, date: str | None = None, n_jobs: int = 1,
+                backend: str = "loky", scheduler: str | None = None,
+                progress: ProgressFactory | None = None,
+                report: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Run every job file of ``jobs_dir`` into ``results/<date>/``; return the index.
+
+    Parameters
+    ----------
+    jobs_dir, results : path
+        The folder of job files; the results folder.
+    runner : JobRunner
+        The job contract.
+    date : str, optional
+        ``YYYY-MM-DD`` folder of the run (default: today, local time).
+    n_jobs, backend, scheduler
+        Passed to ``runner.run`` for each job.
+    progress : callable, optional
+        ``progress(label, total)`` -> context manager yielding the job's progress callable.
+    report : callable, optional
+        Called with one line per job as it is decided (``[i/n] name: ...``).
+
+    Returns
+    -------
+    dict
+        The index (also written as ``index.json``): ``date``, ``jobs`` (one entry per
+        file with its ``status``), ``summary`` (counts per status).
+
+    Raises
+    ------
+    InputError
+        ``jobs_dir`` is not a folder or holds no job file; ``date`` is malformed;
+        another run holds the day's lock.
+    """
+    say = report or (lambda _line: None)
+    progress = progress or _no_progress
+    jobs_dir, results = Path(jobs_dir), Path(results)
     if not jobs_dir.is_dir():
         raise InputError(f"JOBS_DIR = {str(jobs_dir)!r}: not a folder; give the folder of job files", field="JOBS_DIR")
     files = sorted(p for p in jobs_dir.iterdir() if p.is_file() and p.suffix.lower() in JOB_SUFFIXES)
     if not files:
         raise InputError(f"JOBS_DIR = {str(jobs_dir)!r}: no job files (*.yaml, *.yml, *.json)", field="JOBS_DIR")
-    date = args.date or dt.date.today().isoformat()
+    date = date or dt.date.today().isoformat()
     if not DATE_RE.fullmatch(date):
         raise InputError(f"--date = {date!r}: must be YYYY-MM-DD", field="--date")
-    results: Path = args.results
     day_dir = results / date
     day_dir.mkdir(parents=True, exist_ok=True)
 
-    lock = open(day_dir / ".nightly.lock", "w")
-    try:
-        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        raise InputError(f"{day_dir}: another nightly run is writing here; wait for it to finish") from None
-    for stale in day_dir.glob(".tmp-*"):  # left by an interrupted run
-        shutil.rmtree(stale, ignore_errors=True)
-
-    mod = job_module(JOB_MODULE)
-    run_job = getattr(mod, "run_job", None) or __import__("damperopt.optimizer.run", fromlist=["run_job"]).run_job
-    known = known_results(results)
-    index = {"date": date, "jobs_dir": str(jobs_dir), "started_at": dt.datetime.now(dt.timezone.utc).isoformat(),
-             "finished_at": None, "jobs": []}
-    names: dict[str, str] = {}
-    for i, path in enumerate(files, 1):
-        entry: dict = {"file": path.name, "name": None, "status": "invalid", "spec_hash": None, "result": None}
-        index["jobs"].append(entry)
+    with open(day_dir / ".nightly.lock", "w") as lock:
         try:
-            data = load_document(path)
-            job = mod.parse_job(data, base_dir=path.resolve().parent)
-            name = safe_name(job.name, f"{path.name}: name")
-            if name in names:
-                raise InputError(f"{path.name}: name = {name!r}: already used by {names[name]}; job names must be "
-                                 "unique within a nightly folder", field="name")
-            names[name] = path.name
-            entry["name"], entry["spec_hash"] = name, mod.spec_hash(job)
-        except InputError as exc:
-            msg = str(exc) if str(exc).startswith(path.name) else f"{path.name}: {exc}"
-            entry["error"] = msg
-            _say(args, f"[{i}/{len(files)}] {path.name}: invalid: {msg}")
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(f"{day_dir}: another nightly run is writing here; wait for it to finish") from None
+        for stale in day_dir.glob(".tmp-*"):  # left by an interrupted run
+            shutil.rmtree(stale, ignore_errors=True)
+        index: dict[str, Any] = {"date": date, "jobs_dir": str(jobs_dir),
+                                 "started_at": dt.datetime.now(dt.timezone.utc).isoformat(),
+                                 "finished_at": None, "jobs": []}
+        known = known_results(results)
+        names: dict[str, str] = {}
+        for i, path in enumerate(files, 1):
+            tag = f"[{i}/{len(files)}]"
+            entry: dict[str, Any] = {"file": path.name, "name": None, "status": "invalid", "spec_hash": None,
+                                     "result": None}
+            index["jobs"].append(entry)
+            try:
+                job = runner.parse(load_document(path), base_dir=path.resolve().parent)
+                name = safe_name(job.name, f"{path.name}: name")
+                if name in names:
+                    raise InputError(f"{path.name}: name = {name!r}: already used by {names[name]}; job names must "
+                                     "be unique within a nightly folder", field="name")
+                names[name] = path.name
+                entry["name"], entry["spec_hash"] = name, runner.spec_hash(job)
+                evaluations = int(runner.count_evaluations(job))
+            except InputError as exc:
+                msg = str(exc) if str(exc).startswith(path.name) else f"{path.name}: {exc}"
+                entry["error"] = msg
+                say(f"{tag} {path.name}: invalid: {msg}")
+                _write_index(day_dir, index)
+                continue
+            h = entry["spec_hash"]
+            if h in known:
+                entry.update(status="skipped", result=known[h], reason="a result for this spec hash exists")
+                say(f"{tag} {name}: skipped (result in {known[h]})")
+                _write_index(day_dir, index)
+                continue
+            _run_one(runner, job, name, day_dir, results, entry, known, tag, say, progress, evaluations,
+                     n_jobs=n_jobs, backend=backend, scheduler=scheduler)
             _write_index(day_dir, index)
-            continue
-        h = entry["spec_hash"]
-        if h in known:
-            entry.update(status="skipped", result=known[h], reason="a result for this spec hash exists")
-            _say(args, f"[{i}/{len(files)}] {name}: skipped (result in {known[h]})")
-            _write_index(day_dir, index)
-            continue
-        tmp = day_dir / f".tmp-{name}-{os.getpid()}-{uuid.uuid4().hex[:6]}"
-        _say(args, f"[{i}/{len(files)}] {name}: running {mod.count_evaluations(job)} evaluations")
-        t0 = time.perf_counter()
-        try:
-            progress = None
-            if not args.quiet:
-                try:
-                    from damperopt.api.cli.progress import ProgressBar
-
-                    progress = ProgressBar()
-                except ImportError:  # pragma: no cover
-                    progress = None
-            kwargs = {"n_jobs": args.workers, "backend": settings.backend}
-            if settings.scheduler:
-                kwargs["scheduler"] = settings.scheduler
-            result = finite(run_job(job, tmp, progress=progress, **kwargs))
-            write_json_atomic(tmp / "result.json", result)
-            fsync_tree(tmp)
-            final = day_dir / name
-            if final.exists():  # an older spec of the same name ran earlier today: replace it
-                old = day_dir / f".tmp-old-{name}-{uuid.uuid4().hex[:6]}"
-                os.rename(final, old)
-                os.rename(tmp, final)
-                shutil.rmtree(old, ignore_errors=True)
-            else:
-                os.rename(tmp, final)
-            fsync_dir(day_dir)
-            rel = final.relative_to(results).as_posix()
-            known[h] = rel
-            entry.update(status="succeeded", result=rel, evaluations=result.get("evaluations"),
-                         objective_change=result.get("objective_change"), elapsed_s=time.perf_counter() - t0)
-            _say(args, f"[{i}/{len(files)}] {name}: succeeded in {time.perf_counter() - t0:.1f} s -> {final}")
-        except InputError as exc:
-            entry.update(status="invalid", error=f"{path.name}: {exc}")
-            _say(args, f"[{i}/{len(files)}] {name}: invalid: {exc}")
-        except Exception as exc:  # noqa: BLE001 - one job's failure must not stop the night
-            entry.update(status="failed", error=f"{type(exc).__name__}: {exc}", elapsed_s=time.perf_counter() - t0)
-            _say(args, f"[{i}/{len(files)}] {name}: failed: {type(exc).__name__}: {exc}")
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
+        index["finished_at"] = dt.datetime.now(dt.timezone.utc).isoformat()
         _write_index(day_dir, index)
-    index["finished_at"] = dt.datetime.now(dt.timezone.utc).isoformat()
-    _write_index(day_dir, index)
-    s = index["summary"]
-    print(f"nightly {date}: {s['succeeded']} succeeded, {s['skipped']} skipped, {s['failed']} failed, "
-          f"{s['invalid']} invalid; index: {day_dir / 'index.md'}")
-    lock.close()
-    return 1 if s["failed"] or s["invalid"] else 0
+    return index
+
+
+def _run_one(runner: JobRunner, job: Any, name: str, day_dir: Path, results: Path, entry: dict, known: dict,
+             tag: str, say: Callable[[str], None], progress: ProgressFactory, evaluations: int, **run_kw: Any) -> None:
+    tmp = day_dir / f".tmp-{name}-{os.getpid()}-{uuid.uuid4().hex[:6]}"
+    say(f"{tag} {name}: running {evaluations} evaluations")
+    t0 = time.perf_counter()
+    try:
+        with progress(name, evaluations) as bar:
+            result = runner.run(job, tmp, progress=bar, **run_kw)
+        doc = write_result(tmp, result)
+        fsync_tree(tmp)
+        final = day_dir / name
+        if final.exists():  # an older spec of the same name ran earlier today: replace it
+            old = day_dir / f".tmp-old-{name}-{uuid.uuid4().hex[:6]}"
+            os.rename(final, old)
+            os.rename(tmp, final)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.rename(tmp, final)
+        fsync_dir(day_dir)
+        rel = final.relative_to(results).as_posix()
+        known[entry["spec_hash"]] = rel
+        entry.update(status="succeeded", result=rel, evaluations=doc.get("evaluations"),
+                     objective_change=doc.get("objective_change"), elapsed_s=time.perf_counter() - t0)
+        say(f"{tag} {name}: succeeded in {time.perf_counter() - t0:.1f} s -> {final}")
+    except InputError as exc:
+        entry.update(status="invalid", error=f"{entry['file']}: {exc}")
+        say(f"{tag} {name}: invalid: {exc}")
+    except Exception as exc:  # noqa: BLE001 - one job's failure must not stop the night
+        entry.update(status="failed", error=f"{type(exc).__name__}: {exc}", elapsed_s=time.perf_counter() - t0)
+        say(f"{tag} {name}: failed: {type(exc).__name__}: {exc}")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

@@ -21,6 +21,9 @@ Concurrency and durability:
   Heartbeats, progress, completion and failure are accepted only from the worker that
   holds the current attempt of a job in a live state, so a worker whose lease expired
   can never overwrite the result of a newer attempt.
+* Schema: Alembic migrations (``migrations/``), applied when a store is opened; a
+  database made before migrations (by ``create_all``) is recognised and stamped at
+  the baseline.
 * Leases: a claimed job carries ``lease_expires_at``; its worker renews it. The reaper
   returns jobs with expired leases to ``queued`` while ``attempt < max_attempts``,
   after that ``failed`` with ``error.code = "worker_lost"``.
@@ -43,6 +46,7 @@ import sqlalchemy as sa
 from sqlalchemy.engine import Connection, Engine
 
 from damperopt.errors import InputError
+from damperopt.jsonio import canonical_json
 
 __all__ = [
     "JobStatus", "JobRecord", "Transition", "JobStore", "TRANSITIONS", "TERMINAL", "LIVE",
@@ -88,6 +92,8 @@ class CancelOutcome(str, enum.Enum):
     FINISHED = "finished"            # succeeded or failed: nothing to cancel (409)
 
 
+#: The schema the store's queries use. It changes only together with a new revision
+#: under ``migrations/versions/`` (a test checks the migrated database equals it).
 metadata = sa.MetaData()
 status_type = sa.Enum(
     JobStatus, name="job_status", values_callable=lambda e: [m.value for m in e],
@@ -248,26 +254,31 @@ class JobStore:
         SQLAlchemy database URL.
     clock : callable, optional
         Seconds since the epoch (``time.time``); injectable for tests.
+    migrate : bool
+        Apply the schema migrations first (default; see :meth:`migrate`).
     """
 
-    def __init__(self, url: str, clock: Callable[[], float] = time.time, create: bool = True):
+    def __init__(self, url: str, clock: Callable[[], float] = time.time, migrate: bool = True):
         self.url = url
         self.engine = make_engine(url)
         self.dialect = self.engine.dialect.name
         self.clock = clock
-        if create:
-            self.create_schema()
+        if migrate:
+            self.migrate()
 
     # -- plumbing ---------------------------------------------------------------------
-    def create_schema(self) -> None:
+    def migrate(self) -> None:
+        """Bring the schema to the newest migration (``migrations/``), once across concurrent starts."""
+        from damperopt.api.service import migrations
+
         with self.engine.connect() as conn:
             if self.dialect == "sqlite":
                 conn = conn.execution_options(sqlite_begin="IMMEDIATE")
             with conn.begin():
                 if self.dialect == "postgresql":
-                    # concurrent first starts of several workers: create the schema once
+                    # concurrent first starts of several workers: migrate once
                     conn.exec_driver_sql("SELECT pg_advisory_xact_lock(74217001)")
-                metadata.create_all(conn, checkfirst=True)
+                migrations.upgrade(conn)
 
     def dispose(self) -> None:
         self.engine.dispose()
@@ -331,7 +342,7 @@ class JobStore:
                     now = self.clock()
                     job_id = uuid.uuid4().hex
                     conn.execute(sa.insert(jobs).values(
-                        id=job_id, name=name, status=S.QUEUED, spec=json.dumps(spec, sort_keys=True, allow_nan=False),
+                        id=job_id, name=name, status=S.QUEUED, spec=canonical_json(spec),
                         spec_hash=spec_hash, idempotency_key=idempotency_key, request_hash=request_hash,
                         evaluations=evaluations, attempt=0, max_attempts=max_attempts, progress_done=0,
                         progress_total=evaluations or 0, progress_message="queued", created_at=now, updated_at=now))

@@ -38,9 +38,11 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from damperopt.api.service.jobspec import JOB_MODULE, fsync_dir
+from damperopt.api.service.runner import JobRunner, default_runner, load_runner
 from damperopt.api.service.settings import Settings
 from damperopt.api.service.store import JobRecord, JobStatus, JobStore, new_worker_id
+from damperopt.errors import InputError
+from damperopt.jsonio import fsync_dir
 
 log = logging.getLogger("damperopt.worker")
 
@@ -80,19 +82,26 @@ class Supervisor:
         ``backend``, ``scheduler``, ``job_n_jobs``.
     slots : int, optional
         Jobs run at once (default ``settings.workers``).
-    job_module : str
-        Module with the job contract (``parse_job``, ``run_job``); tests of this
-        machinery may pass a stand-in.
+    runner : JobRunner, optional
+        The job contract (default: the optimiser's). Each attempt runs in a fresh
+        interpreter, so the runner must have been loaded from an entry point
+        (:func:`~damperopt.api.service.runner.load_runner`); it is checked here, at
+        start, and the child resolves the same entry point. Tests of this machinery
+        pass a stand-in.
     env : mapping, optional
         Environment of the child processes (default: this process's).
     """
 
     def __init__(self, store: JobStore, settings: Settings, slots: int | None = None,
-                 job_module: str = JOB_MODULE, env: dict | None = None):
+                 runner: JobRunner | None = None, env: dict | None = None):
         self.store = store
         self.settings = settings
         self.slots = settings.workers if slots is None else slots
-        self.job_module = job_module
+        runner = default_runner() if runner is None else runner
+        if runner.entry_point is None:
+            raise InputError("job runner: a worker runs jobs in child processes and needs a runner loaded from "
+                             "an entry point 'package.module:attribute' (load_runner)", field="runner")
+        self.runner = load_runner(runner.entry_point)  # the child will resolve exactly this
         self.env = dict(os.environ if env is None else env)
         self.worker_id = new_worker_id()
         self.results_dir = Path(settings.results_dir).resolve()
@@ -177,7 +186,7 @@ class Supervisor:
         spec.write_text(job.spec, encoding="utf-8")
         s = self.settings
         cmd = [sys.executable, "-m", "damperopt.api.service.job_child", "--job-id", job.id, "--attempt", str(n),
-               "--spec", str(spec), "--out", str(tmp), "--module", self.job_module,
+               "--spec", str(spec), "--out", str(tmp), "--runner", str(self.runner.entry_point),
                "--n-jobs", str(s.job_n_jobs), "--backend", s.backend]
         if s.scheduler:
             cmd += ["--scheduler", s.scheduler]

@@ -16,11 +16,12 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
+from damperopt.api.service.runner import JobRunner, default_runner
+from damperopt.api.service.settings import Settings, load_settings
+from damperopt.api.service.store import JobStore, TransitionError
 from damperopt.api.web.deps import require_token
 from damperopt.api.web.routes import analyse, health, jobs
 from damperopt.api.web.schemas import AnalyseRequest, ErrorOut, job_create_schema
-from damperopt.api.service.settings import Settings, load_settings
-from damperopt.api.service.store import JobStore, TransitionError
 from damperopt.errors import InputError
 
 
@@ -34,9 +35,12 @@ def _readable(exc: RequestValidationError) -> str:
     return "; ".join(parts) or "invalid request"
 
 
-def create_app(settings: Settings | None = None, store: JobStore | None = None) -> FastAPI:
-    """The service app; ``store`` defaults to one on ``settings.database``."""
+def create_app(settings: Settings | None = None, store: JobStore | None = None,
+               runner: JobRunner | None = None) -> FastAPI:
+    """The service app; ``store`` defaults to one on ``settings.database``, ``runner``
+    (the job contract submissions are validated with) to the optimiser's."""
     settings = settings or load_settings()
+    runner = runner or default_runner()
     owns_store = store is None
     store = store or JobStore(settings.database)
 
@@ -48,12 +52,13 @@ def create_app(settings: Settings | None = None, store: JobStore | None = None) 
 
     app = FastAPI(
         title="damperopt", version="1",
-        description="Damper-setting optimisation jobs: submit a job (spec/jobs.md), poll it, fetch its adjustment "
+        description="Damper-setting optimisation jobs: submit a job, poll it, fetch its adjustment "
                     "windows and revalving specification.",
         lifespan=lifespan,
     )
     app.state.settings = settings
     app.state.store = store
+    app.state.runner = runner
 
     @app.exception_handler(InputError)
     async def _input_error(_request: Request, exc: InputError):

@@ -1,4 +1,4 @@
-"""FastAPI dependencies: settings, the job store, authentication, bounded JSON bodies."""
+"""FastAPI dependencies: settings, the job store, the job runner, authentication, bounded JSON bodies."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, status
 
+from damperopt.api.service.runner import JobRunner
 from damperopt.api.service.settings import Settings
 from damperopt.api.service.store import JobStore
 
@@ -20,8 +21,13 @@ def get_store(request: Request) -> JobStore:
     return request.app.state.store
 
 
+def get_runner(request: Request) -> JobRunner:
+    return request.app.state.runner
+
+
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[JobStore, Depends(get_store)]
+RunnerDep = Annotated[JobRunner, Depends(get_runner)]
 
 
 def require_token(request: Request, settings: SettingsDep) -> None:

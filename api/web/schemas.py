@@ -17,7 +17,7 @@ def job_create_schema() -> dict:
 
         schema = Job.model_json_schema(mode="validation", ref_template="#/components/schemas/{model}")
     except Exception:  # noqa: BLE001 - the schema is documentation; never break the app for it
-        schema = {"type": "object", "description": "A job document (spec/jobs.md)", "required": ["name"],
+        schema = {"type": "object", "description": "A job document (the optimiser's Job schema)", "required": ["name"],
                   "properties": {"name": {"type": "string", "pattern": "^[a-z0-9][a-z0-9._-]{0,63}$"}}}
     schema = dict(schema)
     schema["title"] = "JobCreate"
@@ -102,7 +102,7 @@ class AnalyseRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    vehicle: dict[str, Any] = Field(description="an inline vehicle document (spec/vehicle.md)")
+    vehicle: dict[str, Any] = Field(description="an inline vehicle document (the vehicle file's schema)")
     model: Literal["eighth", "quarter", "half"] = "quarter"
     corner: Literal["front", "rear"] = "front"
     set: list[str] = Field(default_factory=list, description="overrides 'dotted.path=value'")

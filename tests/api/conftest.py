@@ -76,7 +76,7 @@ def reset_postgres(url: str) -> None:
 
     eng = sa.create_engine(url)
     with eng.begin() as c:
-        c.execute(sa.text("DROP TABLE IF EXISTS jobs, job_transitions, workers CASCADE"))
+        c.execute(sa.text("DROP TABLE IF EXISTS jobs, job_transitions, workers, alembic_version CASCADE"))
         c.execute(sa.text("DROP TYPE IF EXISTS job_status CASCADE"))
     eng.dispose()
 

@@ -1,7 +1,7 @@
 """A stand-in for the optimiser's job contract, for tests of the worker machinery only.
 
-Loaded by name in the worker's child process (``--module standin_jobs``). Not a test
-module. A document ``{"name": ..., "mode": ok|nan|error|invalid|sleep, "seconds": s}``.
+Its :data:`RUNNER` is loaded by entry point (``standin_jobs:RUNNER``) in the worker's
+child process, so ``tests/api`` must be on the child's ``PYTHONPATH``. Not a test module. A document ``{"name": ..., "mode": ok|nan|error|invalid|sleep, "seconds": s}``.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import json
 import time
 from pathlib import Path
 
+from damperopt.api.service.runner import JobRunner
 from damperopt.errors import InputError
 
 
@@ -44,6 +45,8 @@ def run_job(job, out_dir, progress=None, n_jobs=1, backend="loky", scheduler=Non
         time.sleep(float(job.get("seconds", 0.05)))
     if mode == "error":
         raise RuntimeError("the model diverged")
+    if mode == "no_answer":
+        raise StandinFailure("no setting in the box meets the constraints")
     if mode == "invalid":
         raise InputError("scenarios.0.speed = -1: must be > 0", field="scenarios.0.speed")
     result = {"name": job.name, "spec_hash": spec_hash(job), "evaluations": 4,
@@ -51,3 +54,12 @@ def run_job(job, out_dir, progress=None, n_jobs=1, backend="loky", scheduler=Non
               "artifacts": [], "backend": backend}
     (out / "result.json").write_text(json.dumps(result))  # a careless runner: NaN and Infinity in the file
     return result
+
+
+class StandinFailure(RuntimeError):
+    """The stand-in's "no answer" outcome (reported as ``job_failed``)."""
+
+
+RUNNER = JobRunner(parse=parse_job, spec_hash=spec_hash, count_evaluations=count_evaluations, run=run_job,
+                   failures=(StandinFailure,))
+NOT_A_RUNNER = run_job

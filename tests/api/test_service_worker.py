@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from damperopt.api.service.runner import load_runner
 from damperopt.api.service.settings import Settings
 from damperopt.api.service.store import JobStatus, JobStore
 from damperopt.api.service.worker import Supervisor
@@ -17,11 +18,12 @@ ROOT = HERE.parents[1]
 
 
 @pytest.fixture
-def rig(tmp_path, helpers):
+def rig(tmp_path, helpers, monkeypatch):
+    monkeypatch.syspath_prepend(str(HERE))  # the stand-in runner, importable here and in the children
     settings = Settings(results_dir=tmp_path / "results", lease_s=3, heartbeat_s=0.1, poll_s=0.05, max_attempts=2)
     store = JobStore(settings.database)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(HERE)]))
-    sup = Supervisor(store, settings, slots=2, job_module="standin_jobs", env=env).start()
+    sup = Supervisor(store, settings, slots=2, runner=load_runner("standin_jobs:RUNNER"), env=env).start()
 
     def submit(**doc):
         return store.create_job(name=doc["name"], spec=doc, spec_hash="h", max_attempts=2)[0].id
@@ -37,8 +39,8 @@ def rig(tmp_path, helpers):
 
 def test_verdicts_and_strict_json(rig):
     store, settings, sup, submit, wait = rig
-    ok, nan, err, bad = (submit(name="ok"), submit(name="nan", mode="nan"), submit(name="err", mode="error"),
-                         submit(name="bad", mode="invalid"))
+    ok, nan, err, bad, none = (submit(name="ok"), submit(name="nan", mode="nan"), submit(name="err", mode="error"),
+                               submit(name="bad", mode="invalid"), submit(name="none", mode="no_answer"))
     job = wait(nan, {JobStatus.SUCCEEDED})
     text = (settings.results_dir / job.result_path / "result.json").read_text()
     doc = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in result.json"))
@@ -48,6 +50,9 @@ def test_verdicts_and_strict_json(rig):
     assert e.error_code == "error" and "the model diverged" in e.error_message
     b = wait(bad, {JobStatus.FAILED})
     assert b.error_code == "invalid_job" and "scenarios.0.speed" in b.error_message
+    # the runner's declared failure type, not a name or a message, makes it job_failed
+    n = wait(none, {JobStatus.FAILED})
+    assert n.error_code == "job_failed" and "StandinFailure" in n.error_message
     # the failed attempt's traceback is in its log
     assert "RuntimeError" in (settings.results_dir / "jobs" / err / "attempt-1.log").read_text()
     assert sorted(p.name for p in (settings.results_dir / "jobs" / ok).iterdir()) == ["attempt-1", "attempt-1.log"]
@@ -74,3 +79,22 @@ def test_graceful_stop_gives_the_job_back_uncounted(rig, helpers):
                                                    "Z" in Path(f"/proc/{p}/stat").read_text().split()[2]
                                                    for p in pids)
     assert store.history(jid)[-1].reason == "worker shut down"
+
+
+def test_runner_entry_point_is_checked_at_start(tmp_path, monkeypatch):
+    from damperopt.api.service.runner import JobRunner
+    from damperopt.errors import InputError
+
+    monkeypatch.syspath_prepend(str(HERE))
+    for bad, says in [("standin_jobs", "package.module:attribute"), ("standin_jobs:NOPE", "NoneType"),
+                      ("standin_jobs:NOT_A_RUNNER", "function"), ("no_such_module_x:RUNNER", "cannot import")]:
+        with pytest.raises(InputError, match=says):
+            load_runner(bad)
+    settings = Settings(results_dir=tmp_path / "results")
+    store = JobStore(settings.database)
+    try:
+        inline = JobRunner(parse=dict, spec_hash=str, count_evaluations=len, run=lambda *a, **k: {})
+        with pytest.raises(InputError, match="entry point"):  # a child process could not find it
+            Supervisor(store, settings, runner=inline)
+    finally:
+        store.dispose()

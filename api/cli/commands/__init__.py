@@ -1,10 +1,12 @@
-"""CLI sub-commands, one module each; every module defines ``add_parser(subparsers)``."""
+"""The CLI sub-commands, one module each.
 
-from damperopt.api.cli.commands import road
-from damperopt.api.cli.commands import damper
-from damperopt.api.cli.commands import analyse, simulate
-from damperopt.api.cli.commands import optimise, export
-from damperopt.api.cli.commands import serve, worker, nightly
-from damperopt.api.cli.commands import tyre
+A command module defines ``add_parser(subparsers)``, which adds its parser and sets
+``func`` (``func(args) -> exit status``). It imports only the standard library at
+module level; the library it calls (physics, optimiser, service) is imported inside
+``func``, so ``damperopt --help`` stays fast. Adding a command: a new module here
+and its name in the one line below (the order ``--help`` lists them).
+"""
 
-COMMAND_MODULES: list = [road, damper, tyre, analyse, simulate, optimise, export, serve, worker, nightly]
+from damperopt.api.cli.commands import analyse, damper, export, nightly, optimise, road, serve, simulate, tyre, worker
+
+COMMAND_MODULES = (road, damper, tyre, analyse, simulate, optimise, export, serve, worker, nightly)

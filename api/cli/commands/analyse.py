@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
-from damperopt.models.analysis import ANALYSE_MODELS, analyse_vehicle
-from damperopt.models.vehicle import load_vehicle
+from damperopt.jsonio import dumps
 
 
 def add_parser(sub) -> None:
@@ -14,7 +12,7 @@ def add_parser(sub) -> None:
                        description="Eigenvalues, natural frequencies, damping ratios and mode shapes of the "
                                    "eighth, quarter or half car, with critical damping and static deflection.")
     p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
-    p.add_argument("--model", choices=ANALYSE_MODELS, default="quarter")
+    p.add_argument("--model", default="quarter", metavar="MODEL", help="eighth, quarter or half (default quarter)")
     p.add_argument("--corner", choices=("front", "rear"), default="front")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -22,10 +20,13 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from damperopt.models.analysis import analyse_vehicle
+    from damperopt.models.vehicle import load_vehicle
+
     vehicle = load_vehicle(args.vehicle_file, args.overrides)
     out = analyse_vehicle(vehicle, args.model, args.corner)
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(dumps(out))
         return 0
     print(f"{args.model} car" + (f", {out['corner']} corner" if "corner" in out else ""))
     print(f"{'mode':<18}{'f_n [Hz]':>10}{'zeta [-]':>10}{'eigenvalue [1/s]':>28}")

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-import numpy as np
-import yaml
+from damperopt.jsonio import dumps
 
 #: Standard damper velocities of ``damper show`` [m/s].
 STANDARD_VELOCITIES = (0.0125, 0.025, 0.05, 0.1, 0.2, 0.3)
@@ -43,6 +41,8 @@ def add_parser(sub) -> None:
 
 def show_axle(vehicle, axle: str) -> dict:
     """The ``damper show`` summary of one axle, as a JSON-ready dict."""
+    import numpy as np
+
     from damperopt.models.dampers import damper_force
     from damperopt.models.damping import corner_damping
     from damperopt.models.vehicle import corner_sprung_mass
@@ -87,7 +87,7 @@ def run_show(args: argparse.Namespace) -> int:
     except InputError as exc:
         raise InputError(f"{args.vehicle}: {exc}", field=exc.field) from None
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(dumps(out))
         return 0
     print(f"{vehicle.name}: damper laws at the damper shaft (compression +); zeta = c / C_crit, "
           "C_crit = 2 sqrt(k m_s) at the damper")
@@ -110,6 +110,8 @@ def run_show(args: argparse.Namespace) -> int:
 
 
 def run_fit(args: argparse.Namespace) -> int:
+    import yaml
+
     from damperopt.models.dyno import fit_damper, read_dyno
 
     data = read_dyno(args.dyno)
@@ -129,7 +131,7 @@ def run_fit(args: argparse.Namespace) -> int:
 
         plot_fit(data, fit, args.plot)
     if args.json:
-        print(json.dumps({"model": fit.model, "parameters": params, "rms_residual_n": fit.rms_residual,
+        print(dumps({"model": fit.model, "parameters": params, "rms_residual_n": fit.rms_residual,
                           "n_points": fit.n_points, "form": data.form}, indent=2))
         return 0
     print(f"{Path(args.dyno).name}: {fit.n_points} points ({data.form}); {fit.model} fit")

@@ -7,7 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from damperopt.optimizer.revalving import revalving_from_dict
 from damperopt.errors import InputError
 
 
@@ -20,6 +19,8 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from damperopt.optimizer.revalving import revalving_from_dict
+
     path = Path(args.result_file)
     if not path.is_file():
         raise InputError(f"{path}: file not found")

@@ -6,8 +6,6 @@ import argparse
 from pathlib import Path
 
 from damperopt.api.cli.progress import ProgressBar
-from damperopt.optimizer.jobs import load_job
-from damperopt.optimizer.run import run_job
 
 
 def add_parser(sub) -> None:
@@ -43,6 +41,9 @@ def format_windows(result: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from damperopt.optimizer.jobs import load_job
+    from damperopt.optimizer.run import run_job
+
     job = load_job(args.job_file)
     if args.workers < 1:
         from damperopt.errors import InputError
@@ -50,8 +51,12 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--workers = {args.workers}: must be >= 1")
     out = Path(args.out) if args.out else Path("results") / job.name
     cache = None if args.no_cache else Path(args.cache or "results/.cache")
-    result = run_job(job, out, progress=ProgressBar(False if args.quiet else None), n_jobs=args.workers,
-                     backend=args.backend, scheduler=args.scheduler, cache_dir=cache)
+    bar = ProgressBar(False if args.quiet else None, desc=job.name)
+    try:
+        result = run_job(job, out, progress=bar, n_jobs=args.workers, backend=args.backend,
+                         scheduler=args.scheduler, cache_dir=cache)
+    finally:
+        bar.close()
     print(f"job {result['name']} ({result['method']}, {result['evaluations']} evaluations, {result['elapsed_s']:.1f} s)")
     print(f"objective: baseline {result['baseline']['objective']:.4f} -> recommended {result['objective']:.4f} "
           f"({100 * result['objective_change']:+.1f} %)")

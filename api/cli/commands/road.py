@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 
-from damperopt.roads.profile import generate, write_csv
-from damperopt.roads.psd_check import psd_check
-from damperopt.spec import load_document
+from damperopt.jsonio import dumps
 
 
 def add_parser(sub) -> None:
@@ -25,6 +21,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from damperopt.roads.profile import generate, write_csv
+    from damperopt.roads.psd_check import psd_check
+    from damperopt.spec import load_document
+
     doc = load_document(args.road_file)
     spec = doc.get("road", doc) if isinstance(doc.get("road"), dict) else doc
     road = generate(spec, base_dir=Path(args.road_file).resolve().parent)
@@ -43,8 +43,7 @@ def run(args: argparse.Namespace) -> int:
             "variance_m2": check.variance, "target_variance_m2": check.target_variance,
             "octaves": [{"n_lo": o.n_lo, "n_hi": o.n_hi, "ratio": o.ratio} for o in check.octaves],
         }
-        json.dump(out, sys.stdout, indent=2)
-        print()
+        print(dumps(out))
     else:
         print(f"road: {road.length:g} m at dx = {road.dx:g} m" + (f", written to {args.out}" if args.out else ""))
         print(check.summary())

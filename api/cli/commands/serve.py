@@ -9,7 +9,7 @@ from pathlib import Path
 
 def add_parser(sub) -> None:
     p = sub.add_parser("serve", help="run the HTTP API and its worker supervisor",
-                       description="Serve the HTTP API (spec/interfaces.md) and run DAMPEROPT_WORKERS job slots in "
+                       description="Serve the HTTP API (docs/service.md) and run DAMPEROPT_WORKERS job slots in "
                                    "the same service; more machines can join with 'damperopt worker' on the same "
                                    "database. Configuration: DAMPEROPT_* variables (docs/service.md); flags win.")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
@@ -24,16 +24,18 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     import uvicorn
 
-    from damperopt.api.web.app import create_app
+    from damperopt.api.service.runner import default_runner
     from damperopt.api.service.settings import load_settings
     from damperopt.api.service.store import JobStore
     from damperopt.api.service.worker import Supervisor
+    from damperopt.api.web.app import create_app
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)
+    runner = default_runner()
     store = JobStore(settings.database)
-    app = create_app(settings, store)
-    supervisor = Supervisor(store, settings).start() if settings.workers > 0 else None
+    app = create_app(settings, store, runner)
+    supervisor = Supervisor(store, settings, runner=runner).start() if settings.workers > 0 else None
     server = uvicorn.Server(uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level,
                                            access_log=args.log_level == "debug", timeout_graceful_shutdown=10))
     try:

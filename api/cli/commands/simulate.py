@@ -4,14 +4,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-import numpy as np
-
-from damperopt.models.scenarios import RIDE_MODELS, run_scenario
-from damperopt.models.vehicle import load_vehicle
-from damperopt.spec import load_document
+from damperopt.jsonio import dumps
 
 
 def add_parser(sub) -> None:
@@ -20,7 +15,8 @@ def add_parser(sub) -> None:
                                    "the ride metrics per wheel (front/rear).")
     p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
     p.add_argument("scenario_file", metavar="SCENARIO.yaml")
-    p.add_argument("--model", choices=RIDE_MODELS + ("full",), default="quarter")
+    p.add_argument("--model", default="quarter", metavar="MODEL",
+                   help="quarter, half (ride scenarios) or full (the full-car scenarios); default quarter")
     p.add_argument("--corner", choices=("front", "rear"), default="front")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
                    help="override a vehicle field, e.g. front.damper.c=3000 (repeatable)")
@@ -30,6 +26,12 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from damperopt.models.scenarios import run_scenario
+    from damperopt.models.vehicle import load_vehicle
+    from damperopt.spec import load_document
+
     vehicle = load_vehicle(args.vehicle_file, args.overrides)
     doc = load_document(args.scenario_file)
     if args.model == "full":
@@ -42,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         data = np.column_stack([res.time] + [res.traces[k][:, 0] for k in names])
         np.savetxt(args.out, data, delimiter=",", header=",".join(["t_s"] + names), comments="", fmt="%.9g")
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(dumps(out))
         return 0
     print(f"{out['model']} car, {out['scenario']}")
     for wheel, m in out["metrics"].items():
@@ -55,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_full(args, vehicle, doc) -> int:
     """``--model full``: the full-car scenarios of models.handling (issue 5)."""
+    import numpy as np
+
     from damperopt.models.handling import simulate_metrics
     from damperopt.errors import InputError
 
@@ -68,7 +72,7 @@ def _run_full(args, vehicle, doc) -> int:
         data = np.column_stack([traces["t"]] + [traces[k] for k in names])
         np.savetxt(args.out, data, delimiter=",", header=",".join(["t_s"] + names), comments="", fmt="%.9g")
     if args.json:
-        print(json.dumps(out, indent=2))
+        print(dumps(out))
         return 0
     print(f"full car, {out['scenario']}")
     blocks = out["metrics"]

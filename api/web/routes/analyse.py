@@ -6,8 +6,8 @@ from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 
 from damperopt.api.web.deps import JsonBody
-from damperopt.api.service.jobspec import finite
 from damperopt.api.web.schemas import AnalyseRequest, ErrorOut
+from damperopt.jsonio import finite
 from damperopt.spec import parse
 
 router = APIRouter(prefix="/v1", tags=["analysis"])

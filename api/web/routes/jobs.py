@@ -10,11 +10,13 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Header, HTTPException, Query, Response, status
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
-from damperopt.api.web.deps import JsonBody, SettingsDep, StoreDep
-from damperopt.api.service.jobspec import finite, load_result, request_hash, validate_job
-from damperopt.api.web.schemas import ErrorOut, JobList, JobPublic
+from damperopt.api.service.jobspec import load_result, request_hash, validate_job
 from damperopt.api.service.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
+from damperopt.api.web.deps import JsonBody, RunnerDep, SettingsDep, StoreDep
+from damperopt.api.web.schemas import ErrorOut, JobList, JobPublic
 from damperopt.errors import InputError
+from damperopt.jsonio import finite
+from damperopt.optimizer.result import JobResult
 
 router = APIRouter(prefix="/v1/jobs", tags=["jobs"])
 
@@ -51,9 +53,9 @@ def _finished_dir(settings: SettingsDep, store: JobStore, job_id: str) -> tuple[
     openapi_extra={"requestBody": {"required": True, "content": {"application/json": {
         "schema": {"$ref": "#/components/schemas/JobCreate"}}}}},
 )
-def submit_job(body: JsonBody, store: StoreDep, settings: SettingsDep, response: Response,
+def submit_job(body: JsonBody, store: StoreDep, settings: SettingsDep, runner: RunnerDep, response: Response,
                idempotency_key: Annotated[str | None, Header(max_length=255)] = None) -> JobPublic:
-    checked = validate_job(body)
+    checked = validate_job(body, runner)
     if checked.evaluations > settings.max_evaluations:
         raise InputError(
             f"search: the job needs {checked.evaluations} model evaluations; this server allows at most "
@@ -111,12 +113,13 @@ def delete_job(job_id: str, store: StoreDep, settings: SettingsDep) -> Response:
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
 
-@router.get("/{job_id}/result", summary="The result document (spec/jobs.md)",
-            responses={**NOT_FOUND, **NOT_READY, 200: {"content": {"application/json": {"schema": {"type": "object"}}}}})
+@router.get("/{job_id}/result", summary="The result document (result.json; schema docs/result.schema.json)",
+            response_model=JobResult, responses={**NOT_FOUND, **NOT_READY})
 def get_result(job_id: str, store: StoreDep, settings: SettingsDep):
     got = _finished_dir(settings, store, job_id)
     if isinstance(got, JSONResponse):
         return got
+    # the stored document as written (strict JSON); JobResult is its schema, documented here
     return JSONResponse(load_result(got[1]))
 
 
