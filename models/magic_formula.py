@@ -17,13 +17,16 @@ as in its 2nd ed., 2006, section 4.3.2, and the PAC2002 documentation):
 * MF 6.1 pressure terms ``dpi = (p - NOMPRES)/NOMPRES`` (4.E2b) in the friction,
   slip and cornering stiffness and camber stiffness (PPX*, PPY*); MF 5.2 has none;
 * pure longitudinal force Fx0 (4.E9-4.E18), pure lateral force Fy0 (4.E19-4.E30),
-  including camber (MF 6.1: ``gamma* = sin gamma``, camber stiffness Kyγ0 through
-  the shift SHy, PDY3, PEY5, PKY3/PKY5; MF 5.2: ``gamma_y = gamma LGAY``, PHY3, PVY3/4,
-  PDY3, PKY3);
+  including camber (MF 6.1: camber stiffness Kyγ0 through the shift SHy, PDY3, PEY5,
+  PKY3/PKY5, with ``gamma* = gamma`` as TNO's MF-Tyre and MFeval use it -- the book's
+  ``sin gamma`` belongs to its large-angle "alpha*" variant; MF 5.2: ``gamma_y = gamma LGAY``,
+  PHY3, PVY3/4, PDY3, PKY3);
 * combined slip by the weighting functions of the same version, Gxα (4.E54-4.E57)
   and Gyκ with the κ-induced side force SVyκ (4.E58-4.E67);
-* the λ scaling factors, with MF 6.1's digressive friction factor
-  ``λ'μ = Aμ λ*μ / (1 + (Aμ - 1) λ*μ)``, ``Aμ = 10`` (4.E8) for the vertical shifts;
+* the λ scaling factors; the digressive friction factor of the vertical shifts
+  ``λ'μ = Aμ λ*μ / (1 + (Aμ - 1) λ*μ)`` (4.E8) with ``Aμ = 1``, so ``λ'μ = λμ`` (the book
+  suggests 10; MFeval found 1 to match the TNO solver, and it is used here so that the
+  two agree; it matters only when LMUX/LMUY differ from 1);
 * relaxation lengths (:func:`relaxation_lengths`).
 
 Not implemented, stated: turn slip (all ζ factors = 1, the MF 6.1 equations at
@@ -54,8 +57,9 @@ __all__ = ["fx0", "fy0", "forces", "slip_stiffness", "cornering_stiffness", "cam
 
 #: The small numbers that keep B = K/(C D) finite at Fz = 0 (as MFeval's epsilon).
 EPS = 1e-6
-#: MF 6.1's constant of the digressive friction factor (Pacejka 3rd ed. eq. 4.E8).
-A_MU = 10.0
+#: Constant of the digressive friction factor (Pacejka 3rd ed. eq. 4.E8): 1, as the TNO
+#: solver (per MFeval's comparison); the book suggests 10.
+A_MU = 1.0
 #: Relaxation length [m] used when the file gives neither PTX/PTY (MF 5.2) nor
 #: LONGITUDINAL/LATERAL_STIFFNESS (MF 6.1): 0, no lag, as the simplified model's default.
 DEFAULT_RELAXATION_LENGTH = 0.0
@@ -158,7 +162,7 @@ def _fy0_parts(tyre, fz, alpha, gamma, pressure):
     gamma = np.asarray(gamma, float)
     cy = p["PCY1"] * p["LCY"]
     if _is61(tyre):
-        gs = np.sin(gamma)
+        gs = gamma
         lmu_p = _lmu_prime(p["LMUY"])
         svyg = fz * (p["PVY3"] + p["PVY4"] * dfz) * gs * p["LKYC"] * lmu_p
         svy = fz * (p["PVY1"] + p["PVY2"] * dfz) * p["LVY"] * lmu_p + svyg
@@ -261,7 +265,7 @@ def forces(tyre: TyreProperties, fz, alpha=0.0, kappa=0.0, gamma=0.0, pressure=N
     gamma = np.asarray(gamma, float)
     rbx3 = p["RBX3"] if _is61(tyre) else 0.0
     rby4 = p["RBY4"] if _is61(tyre) else 0.0
-    gx = np.sin(gamma) if _is61(tyre) else gamma * p["LGAX"]
+    gx = gamma if _is61(tyre) else gamma * p["LGAX"]
 
     # Fx: weighting by side slip (4.E50-4.E57)
     cxa = p["RCX1"]

@@ -129,7 +129,7 @@ def test_mf61_peak_with_camber_pressure_and_scaling():
     t = variant(MF61, LMUY=0.7)
     fz, g, p = 1400.0, 0.04, 75000.0
     dfz, dpi = (fz - 1100) / 1100, (p - 83000) / 83000
-    muy = (1.60 - 0.12 * dfz) * (1 - 0.2 * dpi + 0.1 * dpi ** 2) * (1 - 1.5 * math.sin(g) ** 2) * 0.7
+    muy = (1.60 - 0.12 * dfz) * (1 - 0.2 * dpi + 0.1 * dpi ** 2) * (1 - 1.5 * g ** 2) * 0.7
     assert _peak_to_peak(lambda a: float(mf.fy0(t, fz, a, g, p)), 0.5) == pytest.approx(2 * muy * fz, rel=1e-8)
 
 
