@@ -257,3 +257,54 @@ def test_no_references_to_files_outside_the_repository():
             if OUTSIDE.search(line) and f != Path(__file__):
                 bad.append(f"{f.relative_to(ROOT)}:{i}: {line.strip()[:100]}")
     assert not bad, "references to files outside the repository:\n" + "\n".join(bad)
+
+
+# -- the interface document lists every command, option and route --------------------
+
+
+def _commands(parser, prefix=""):
+    """(command path, its parser) for every sub-command, nested ones included."""
+    import argparse
+
+    out = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                path = f"{prefix} {name}".strip()
+                nested = _commands(sub, path)
+                out += nested or [(path, sub)]
+    return out
+
+
+def test_interfaces_doc_lists_every_command_and_option():
+    from damperopt.api.cli import build_parser
+
+    doc = (ROOT / "docs" / "interfaces.md").read_text(encoding="utf-8")
+    rows = [line for line in doc.splitlines() if line.startswith("| `damperopt ")]
+    missing = []
+    for path, sub in _commands(build_parser()):
+        row = next((r for r in rows if r.startswith(f"| `damperopt {path} ") or r.startswith(f"| `damperopt {path}`")),
+                   None)
+        if row is None:
+            missing.append(f"damperopt {path}: no row")
+            continue
+        for action in sub._actions:
+            for opt in action.option_strings:
+                if opt.startswith("--") and opt != "--help" and opt not in row:
+                    missing.append(f"damperopt {path}: {opt}")
+    assert len(rows) >= 10
+    assert not missing, "docs/interfaces.md does not describe: " + ", ".join(missing)
+
+
+def test_interfaces_doc_lists_every_route():
+    from fastapi.routing import APIRoute
+
+    from damperopt.api.web.routes import analyse, health, jobs
+
+    doc = (ROOT / "docs" / "interfaces.md").read_text(encoding="utf-8")
+    norm = lambda p: re.sub(r"\{[^}]*\}", "{}", p.split("?")[0])  # noqa: E731
+    documented = {(m, norm(p)) for m, p in re.findall(r"`(GET|POST|PUT|PATCH|DELETE) (/[^`\s]*)`", doc)}
+    routes = {(m, norm(r.path)) for mod in (jobs, analyse, health) for r in mod.router.routes
+              if isinstance(r, APIRoute) for m in r.methods}
+    assert len(routes) >= 10
+    assert routes <= documented, f"routes missing from docs/interfaces.md: {sorted(routes - documented)}"
