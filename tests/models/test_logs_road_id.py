@@ -1,0 +1,103 @@
+"""Road identification and model validation on logs synthesised from the model.
+
+Each log is the quarter-car simulation (the vehicle's own nonlinear dual-rate dampers,
+left/right tracks, rear delayed) over a road synthesised by the roads package with a
+known Gd(n0) and w, sampled like a logger (200-500 Hz) with 0.05 mm RMS sensor noise
+and 0.02 mm quantisation (a 12-bit converter on a 75 mm potentiometer). Tolerances
+from the issue: Gd(n0) within +-20 %, w within +-0.2. The bootstrap interval is also
+required to contain the truth for these fixed seeds (a 95 % interval; each case is
+deterministic).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from damperopt.models.logs.log import from_arrays, load_log
+from damperopt.models.logs.road_id import identify_road
+from damperopt.models.logs.synthetic import synthesise_log, write_motec_csv
+from damperopt.models.logs.validation import compare_with_model
+from damperopt.models.vehicle import load_vehicle
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+NOISE, QUANTUM = 5e-5, 2e-5
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle(EXAMPLES / "ure05e_vehicle.yaml")
+
+
+def _road(gd, w, seed, length=2500.0):
+    return {"kind": "iso8608", "gd_n0": gd, "waviness": w, "length": length, "seed": seed}
+
+
+TRUTHS = [  # gd_n0 [m^3], w, speed [m/s], logger rate [Hz], road seed
+    (256e-6, 2.0, 15.0, 500.0, 3),   # ISO class C mean, the ISO waviness
+    (64e-6, 2.5, 12.0, 200.0, 4),    # class B, steeper
+    (256e-6, 3.0, 10.0, 250.0, 5),   # class C, steep
+    (128e-6, 1.7, 18.0, 300.0, 6),   # between B and C, flatter (more short waves)
+]
+
+
+@pytest.mark.parametrize("gd,w,speed,rate,seed", TRUTHS)
+def test_identified_road_within_tolerance(vehicle, gd, w, speed, rate, seed):
+    t, ch = synthesise_log(vehicle, _road(gd, w, seed), speed, 90.0, rate=rate, noise=NOISE, quantum=QUANTUM,
+                           seed=seed)
+    est = identify_road(from_arrays(t, ch), vehicle)
+    assert est.gd_n0 == pytest.approx(gd, rel=0.20)
+    assert est.waviness == pytest.approx(w, abs=0.2)
+    assert est.gd_n0_interval[0] <= gd <= est.gd_n0_interval[1]
+    assert est.waviness_interval[0] <= w <= est.waviness_interval[1]
+    assert est.details["warnings"] == []
+    spec = est.road_spec()
+    assert spec["kind"] == "iso8608" and spec["gd_n0"] == pytest.approx(est.gd_n0, rel=1e-3)
+
+
+def test_two_speeds_with_a_gap_through_a_motec_file(vehicle, tmp_path):
+    """Windows at 12 and 20 m/s land on one spatial-frequency axis; the file path, the
+    MoTeC reader, a 1 s drop-out and timing jitter are on the way."""
+    gd, w = 128e-6, 2.2
+    t1, c1 = synthesise_log(vehicle, _road(gd, w, 7), 12.0, 50.0, rate=400.0, noise=NOISE, quantum=QUANTUM, seed=1)
+    t2, c2 = synthesise_log(vehicle, _road(gd, w, 8), 20.0, 50.0, rate=400.0, noise=NOISE, quantum=QUANTUM, seed=2)
+    t = np.r_[t1, t2 + t1[-1] + 1.0]
+    t = t + np.random.default_rng(0).uniform(-0.1, 0.1, t.size) / 400.0
+    ch = {k: np.r_[c1[k], c2[k]] for k in c1}
+    path = tmp_path / "two_speeds.csv"
+    write_motec_csv(path, t, ch)
+    log = load_log(path)
+    assert log.rate == 400.0
+    assert len(log.report["channels"]["damper_FL"]["gaps"]) == 1
+    est = identify_road(log, vehicle)
+    assert est.details["speed_m_s"][0] == pytest.approx(12.0, rel=1e-3)
+    assert est.details["speed_m_s"][2] == pytest.approx(20.0, rel=1e-3)
+    assert est.gd_n0 == pytest.approx(gd, rel=0.20)
+    assert est.waviness == pytest.approx(w, abs=0.2)
+
+
+def test_lift_off_is_flagged(vehicle):
+    """A class D road with w = 1.6 at 20 m/s: the tyre is off the ground 35 % of the time;
+    the linear inversion is biased and says so."""
+    gd, w = 1024e-6, 1.6
+    t, ch = synthesise_log(vehicle, _road(gd, w, 5), 20.0, 60.0, rate=300.0, noise=NOISE, quantum=QUANTUM)
+    est = identify_road(from_arrays(t, ch), vehicle)
+    assert est.details["warnings"] and "predicted dynamic load coefficient" in est.details["warnings"][0]
+    assert max(d["predicted_dlc"] for d in est.details["corners"].values()) > 0.5
+
+
+def test_validation_separates_the_true_road_from_a_rougher_one(vehicle):
+    road = _road(256e-6, 2.0, 3)
+    t, ch = synthesise_log(vehicle, road, 15.0, 60.0, rate=500.0, noise=NOISE, quantum=QUANTUM, seed=1)
+    log = from_arrays(t, ch)
+    same = compare_with_model(log, vehicle, _road(256e-6, 2.0, 11))  # same statistics, other phases
+    rough = compare_with_model(log, vehicle, _road(512e-6, 2.0, 11))
+    for c in ("FL", "RR"):
+        s, r = same["corners"][c], rough["corners"][c]
+        assert s["ks_statistic"] < 0.03 and s["l1_bin_error"] < 0.1
+        assert r["ks_statistic"] > 2 * s["ks_statistic"] and r["l1_bin_error"] > 0.2
+        for k in ("low_speed_bump", "high_speed_bump", "low_speed_rebound", "high_speed_rebound"):
+            assert s["log"]["shares"][k] == pytest.approx(s["model"]["shares"][k], abs=0.02)
+        # the rougher road moves samples from low to high speed
+        assert r["model"]["shares"]["high_speed_bump"] > r["log"]["shares"]["high_speed_bump"] + 0.02
+        assert s["knee_m_s"] == [0.05, 0.05]
