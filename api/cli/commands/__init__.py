@@ -7,6 +7,6 @@ module level; the library it calls (physics, optimiser, service) is imported ins
 and its name in the one line below (the order ``--help`` lists them).
 """
 
-from damperopt.api.cli.commands import analyse, damper, export, nightly, optimise, road, serve, simulate, tyre, worker
+from damperopt.api.cli.commands import analyse, damper, export, log, nightly, optimise, road, serve, simulate, tyre, worker
 
-COMMAND_MODULES = (road, damper, tyre, analyse, simulate, optimise, export, serve, worker, nightly)
+COMMAND_MODULES = (road, damper, tyre, analyse, simulate, log, optimise, export, serve, worker, nightly)
