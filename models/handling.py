@@ -20,7 +20,11 @@ taken over the next ``duration`` seconds. It holds the radius with the computed
 steady-state steer (:func:`steady_state_cornering`) plus a small path feedback
 (:data:`SKIDPAD_FEEDBACK`). ``direction: both`` runs clockwise and
 counterclockwise and reports both. A skidpad the tyres cannot hold is not an
-error: the result has ``slid: true`` and says why.
+error: the result has ``slid: true`` and says why (a run that diverges, raising
+:class:`~damperopt.errors.SimulationDiverged`, left the circle: every member of its
+batch slid, and its metrics are NaN).
+
+The specs are registered, with their runners, in :mod:`models.scenario_registry`.
 """
 
 from __future__ import annotations
@@ -30,11 +34,13 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
+from damperopt.errors import InputError, SimulationDiverged
+from damperopt.jsonio import finite
 from damperopt.models.full_car import WHEELS, full_car_from_vehicle, simulate_full_car
 from damperopt.models.ride import G_ACC
+from damperopt.models.scenarios import StraightLine
 from damperopt.models.tyres import TyreLateral
-from damperopt.errors import InputError
-from damperopt.spec import Spec, parse
+from damperopt.spec import Spec
 
 __all__ = ["Skidpad", "StepSteer", "RampSteer", "PulseSteer", "SineSweep", "FullStraightLine",
            "HANDLING_KINDS", "parse_handling_scenario", "run_full_car_scenario", "steady_state_cornering",
@@ -52,14 +58,9 @@ class _Handling(Spec):
     road: dict | None = None
 
 
-class FullStraightLine(_Handling):
-    """Straight line over a two-track road, rear delayed by wheelbase / speed."""
-
-    kind: Literal["straight_line"]
-    speed: float = Pos
-    road: dict
-    settle: float = Field(2.0, ge=0)
-    duration: float | None = Field(None, gt=0, description="[s] default: as far as the road reaches")
+#: The straight line is the ride models' spec; on the full car the rear track is delayed by
+#: wheelbase / speed and the step is at most 0.01 s (the registry's full-car limit).
+FullStraightLine = StraightLine
 
 
 class Skidpad(_Handling):
@@ -110,27 +111,16 @@ class SineSweep(_Steer):
     duration: float = Field(20.0, gt=0)
 
 
+#: Kind -> spec class of the full car (the registry holds every kind).
 HANDLING_KINDS: dict = {"straight_line": FullStraightLine, "skidpad": Skidpad, "step_steer": StepSteer,
                         "ramp_steer": RampSteer, "pulse_steer": PulseSteer, "sine_sweep": SineSweep}
 
 
 def parse_handling_scenario(data: Any, where: str = "scenario"):
     """Validate a full-car scenario mapping; unknown kinds list the valid ones."""
-    if isinstance(data, tuple(HANDLING_KINDS.values())):
-        return data
-    if isinstance(data, dict) and set(data) == {"scenario"}:
-        data = data["scenario"]
-    if not isinstance(data, dict):
-        raise InputError(f"{where}: expected a mapping with a 'kind'", field=where)
-    kind = data.get("kind")
-    if kind not in HANDLING_KINDS:
-        raise InputError(f"{where}.kind = {kind!r}: must be one of {', '.join(HANDLING_KINDS)} for the full car",
-                         field=f"{where}.kind")
-    spec = parse(HANDLING_KINDS[kind], data, where)
-    if spec.road is not None:
-        from damperopt.roads.profile import parse_road
-        parse_road(spec.road, f"{where}.road")
-    return spec
+    from damperopt.models.scenario_registry import parse_for
+
+    return parse_for(data, "full", where)
 
 
 def _vehicles(vehicles):
@@ -359,13 +349,11 @@ def _skidpad_one(vs, spec: Skidpad, direction: str, radius: float, speed: float)
     try:
         simulate_full_car(car, h, road_velocity=rv, steer_rate=steer_rate, path_rate=path_rate, steps=steps,
                           keep=(), on_outputs=win, limit=1.0e6)
-    except InputError as exc:
-        if "diverged" not in str(exc):
-            raise
+    except SimulationDiverged as exc:
         slid_msg = f"the simulation left the circle and diverged ({exc})"
     out = []
     for b in range(car.batch):
-        m = win.metrics(b) if slid_msg is None else {"handling": {}}
+        m = win.metrics(b) if slid_msg is None else _not_a_number(win.metrics(b))
         hd = m["handling"]
         reasons = []
         if slid_msg:
@@ -385,6 +373,17 @@ def _skidpad_one(vs, spec: Skidpad, direction: str, radius: float, speed: float)
         m["steady_state"] = {k: ss[k] for k in ("roll_angle", "load_transfer", "road_wheel_angle", "holds")}
         out.append(m)
     return out
+
+
+def _not_a_number(obj):
+    """``obj`` with every number NaN (the metrics of a run that diverged)."""
+    if isinstance(obj, dict):
+        return {k: _not_a_number(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_not_a_number(v) for v in obj]
+    if isinstance(obj, (float, int)) and not isinstance(obj, bool):
+        return float("nan")
+    return obj
 
 
 def skidpad(vehicles, spec: Skidpad) -> dict:
@@ -511,25 +510,17 @@ def run_full_car_scenario(vehicles, scenario, keep_traces: bool = False) -> dict
     ``results`` is a list of per-member metric dicts, or for a skidpad a dict keyed by
     direction of such lists.
     """
+    from damperopt.models.scenario_registry import entry
+
     spec = parse_handling_scenario(scenario)
-    if spec.kind == "straight_line":
-        res = straight_line(vehicles, spec)
-    elif spec.kind == "skidpad":
-        res = skidpad(vehicles, spec)
-    else:
-        res = step_steer(vehicles, spec, keep_traces)
-    return {"model": "full", "scenario": spec.kind, "results": res}
+    return {"model": "full", "scenario": spec.kind, "results": entry(spec.kind, "full").simulate(
+        vehicles, spec, keep_traces)}
 
 
-def _jsonable(obj):
+def _without_traces(obj):
+    """``obj`` without its ``traces`` blocks (time histories are not part of the metrics document)."""
     if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items() if k != "traces"}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
+        return {k: _without_traces(v) for k, v in obj.items() if k != "traces"}
     return obj
 
 
@@ -552,7 +543,7 @@ def simulate_metrics(vehicle, scenario, keep_traces: bool = False) -> dict:
     else:
         metrics = res[0]
     traces = metrics.get("traces") if isinstance(metrics, dict) else None
-    doc = {"model": "full", "scenario": out["scenario"], "metrics": _jsonable(metrics)}
+    doc = {"model": "full", "scenario": out["scenario"], "metrics": finite(_without_traces(metrics))}
     if traces is not None:
         doc["traces"] = traces
     return doc

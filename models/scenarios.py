@@ -1,10 +1,10 @@
-"""Scenario specs and runners for the ride models.
+"""Scenario specs and runner for the ride models (quarter and half car).
 
-Kinds handled here: ``straight_line`` (ride metrics over a road) and ``bump``
-(transient response to road events). The handling kinds of spec/scenarios.md
-(``skidpad``, ``step_steer``, ``ramp_steer``, ``pulse_steer``, ``sine_sweep``) are
-parsed by the full-car models of a later issue: :data:`SCENARIO_KINDS` is the
-registry, and an unknown or not-yet-supported kind is rejected with the list of
+Kinds defined here: ``straight_line`` (ride metrics over a road; the full car runs
+the same spec) and ``bump`` (transient response to road events). Every kind, with
+the handling kinds of :mod:`models.handling`, is registered in
+:mod:`models.scenario_registry`, which validates a scenario for a model and runs it;
+an unknown kind, or one the ride models do not run, is refused with the list of
 valid ones.
 """
 
@@ -44,30 +44,21 @@ class BumpScenario(_Ride):
     tolerance: float = Field(0.02, gt=0, lt=1, description="[-] settling band")
 
 
-#: Scenario kind -> spec class (the ride kinds; handling kinds come with the full car).
+#: Scenario kind -> spec class of the ride models (the registry holds every kind).
 SCENARIO_KINDS: dict = {"straight_line": StraightLine, "bump": BumpScenario}
-_LATER = ("skidpad", "step_steer", "ramp_steer", "pulse_steer", "sine_sweep")
 
 
 def parse_scenario(data: Any, where: str = "scenario"):
-    """Validate a scenario mapping (``{"kind": ...}``, or ``{"scenario": {...}}``)."""
-    if isinstance(data, (StraightLine, BumpScenario)):
-        return data
-    if isinstance(data, dict) and set(data) == {"scenario"}:
-        data = data["scenario"]
-    if not isinstance(data, dict):
-        raise InputError(f"{where}: expected a mapping with a 'kind'", field=where)
-    kind = data.get("kind")
-    if kind in _LATER:
-        raise InputError(f"{where}.kind = {kind!r}: needs the full-car handling models; the ride models take "
-                         f"{', '.join(SCENARIO_KINDS)}", field=f"{where}.kind")
-    if kind not in SCENARIO_KINDS:
-        raise InputError(f"{where}.kind = {kind!r}: must be one of {', '.join(SCENARIO_KINDS)}",
-                         field=f"{where}.kind")
-    spec = parse(SCENARIO_KINDS[kind], data, where)
-    from damperopt.roads.profile import parse_road
-    parse_road(spec.road, f"{where}.road")
-    return spec
+    """Validate a ride scenario mapping (``{"kind": ...}``, or ``{"scenario": {...}}``).
+
+    Raises
+    ------
+    InputError
+        Naming the field; a handling kind names the model that runs it.
+    """
+    from damperopt.models.scenario_registry import parse_for
+
+    return parse_for(data, "quarter", where)
 
 
 def _wheel_heights(scenario, wheelbase: float, base_dir=None):

@@ -9,8 +9,9 @@ scenario of the job simulated for the whole batch (split over joblib workers), t
 objective of each objective scenario (the mean of the job's metric over the
 problem's wheels) and the normalised constraint violation.
 
-No physics here: every simulation is :func:`models.scenarios.run_scenario` (ride
-models) or the full-car scenario runner, the same functions the CLI calls.
+No physics here and no branch on a scenario kind: every simulation is the
+registered runner of :mod:`models.scenario_registry` (the same model functions the
+CLI calls), and every run comes back as one :class:`~models.scenario_registry.ScenarioRun`.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from damperopt.models import scenario_registry as registry
 from damperopt.models.dampers import DualRateDamper, FourWayDamper, LinearDamper, parse_damper, to_dual_rate, to_four_way
 from damperopt.models.vehicle import Vehicle
 from damperopt.optimizer.jobs import Job, JobScenario
@@ -27,7 +29,7 @@ from damperopt.optimizer.search import Evaluation
 from damperopt.errors import InputError
 
 __all__ = ["Problem", "problems_for", "searched_damper", "vehicle_with", "vehicles_for", "scenario_batch", "make_simulate",
-           "evaluate_vehicles", "evaluate_json", "evaluator_json"]
+           "evaluate_vehicles", "evaluate_json", "evaluator_json", "violations"]
 
 _MODEL_CLASS = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
 
@@ -127,72 +129,21 @@ def vehicles_for(base: Vehicle, problem: Problem, X, damper_model: str) -> list[
 
 
 def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job, axles: Sequence[str],
-                   traces: bool = False) -> dict:
-    """Simulate one scenario for a batch of vehicles.
+                   traces: bool = False) -> registry.ScenarioRun:
+    """Simulate one scenario of a job for a batch of vehicles (its registered runner).
 
     Returns
     -------
-    dict
-        ``wheels`` (names) and metric arrays of shape (batch, n_wheels) for the wheels of
-        ``axles`` (quarter car: one wheel per axle, named by the axle; full car: FL, FR
-        for front, RL, RR for rear), plus ``handling`` for handling scenarios.
+    ScenarioRun
+        Metric arrays of shape (batch, n_wheels) for the wheels of ``axles`` (quarter and
+        half car: one wheel per axle, named by the axle; full car: FL, FR for front, RL,
+        RR for rear), and the kind's outcomes (``slid``, ``step_steer``, ``traces``).
     """
-    from damperopt.models.scenarios import run_scenario
-
-    vehicles = list(vehicles)
-    data = scenario.scenario_data()
-    if job.model == "quarter":
-        per_axle = [run_scenario(vehicles, data, model="quarter", corner=a)["result"].metrics for a in axles]
-        keys = [k for k in per_axle[0] if isinstance(per_axle[0][k], np.ndarray) and per_axle[0][k].ndim >= 2]
-        out = {k: np.concatenate([m[k] for m in per_axle], axis=1) for k in keys}
-        out["wheels"] = tuple(axles)
-        return out
-    if job.model == "half":
-        m = run_scenario(vehicles, data, model="half")["result"].metrics
-        cols = [("front", "rear").index(a) for a in axles]
-        out = {k: v[:, cols] for k, v in m.items() if isinstance(v, np.ndarray) and v.ndim >= 2}
-        out["wheels"] = tuple(axles)
-        return out
-    return _full_car_batch(vehicles, data, axles, traces)
+    return registry.run(vehicles, scenario, job.model, axles, traces)
 
 
-_RIDE_KEYS = ("fz_rms", "fz_dlc", "fz_mean", "lift_off_fraction", "body_acc_rms", "travel_rms", "travel_peak",
-              "damper_velocity_rms", "drift")
-
-
-def _full_car_batch(vehicles, data: dict, axles, traces: bool) -> dict:
-    """Full-car scenario results in the batch-array form of :func:`scenario_batch`.
-
-    A skidpad with ``direction: both`` counts as one scenario: its per-wheel metrics
-    are the mean of the two directions (the wheels keep their names, so the outer
-    wheel of one direction is the inner of the other). A run in which the car slid
-    is flagged in ``slid``.
-    """
-    from damperopt.models.handling import run_full_car_scenario
-
-    out = run_full_car_scenario(vehicles, data, keep_traces=traces)["results"]
-    runs = list(out.values()) if isinstance(out, dict) else [out]
-    wheels = tuple(w for a in axles for w in (("FL", "FR") if a == "front" else ("RL", "RR")))
-    res: dict = {"wheels": wheels}
-    for key in _RIDE_KEYS:
-        res[key] = np.mean([[[m[w][key] for w in wheels] for m in run] for run in runs], axis=0)
-    res["damper_velocity_histogram"] = np.mean(
-        [[[m[w]["damper_velocity_histogram"]["fraction"] for w in wheels] for m in run] for run in runs], axis=0)
-    res["slid"] = np.array([any(bool(run[i].get("slid", False)) for run in runs) for i in range(len(vehicles))])
-    first = runs[0]
-    if "iso7401" in first[0]:
-        res["step_steer"] = {
-            resp: {k: np.array([m["iso7401"][resp][k] for m in first], float)
-                   for k in ("overshoot", "response_time", "settling_time", "steady_state")}
-            for resp in ("yaw_rate", "lateral_acceleration")}
-        if traces and "traces" in first[0]:
-            res["traces"] = {"time": first[0]["traces"]["t"],
-                             "yaw_rate": np.array([m["traces"]["yaw_rate"] for m in first]),
-                             "lateral_acceleration": np.array([m["traces"]["lateral_acceleration"] for m in first])}
-    return res
-
-
-def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[Vehicle]) -> list[tuple[float, str]]:
+def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
+                vehicles: Sequence[Vehicle]) -> list[tuple[float, str]]:
     """(normalised excess, what) per vehicle for the job's constraints on one scenario's results."""
     n = len(vehicles)
     excess = np.zeros(n)
@@ -207,7 +158,7 @@ def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[V
         excess = excess + ex
 
     if cons.travel_peak is not None and "travel_peak" in res:
-        for j, w in enumerate(res["wheels"]):
+        for j, w in enumerate(res.wheels):
             axle = w if w in ("front", "rear") else ("front" if w.startswith("F") else "rear")
             if cons.travel_peak == "stroke":
                 limit = np.array([getattr(v, axle).damper_stroke for v in vehicles], float)
@@ -217,13 +168,13 @@ def _violations(job: Job, scenario: JobScenario, res: dict, vehicles: Sequence[V
     if cons.lift_off_fraction is not None and "lift_off_fraction" in res:
         lim = cons.lift_off_fraction
         add((res["lift_off_fraction"].max(axis=1) - lim) / max(lim, 1e-3), f"{scenario.name}: lift_off_fraction")
-    if "slid" in res:
-        add(res["slid"].astype(float), f"{scenario.name}: the car slid (the tyres cannot hold the circle)")
-    if scenario.kind == "step_steer" and scenario.role == "constraint" and "step_steer" in res:
+    if res.slid is not None:
+        add(res.slid.astype(float), f"{scenario.name}: the car slid (the tyres cannot hold the circle)")
+    if scenario.role == "constraint" and res.step_steer is not None:
         from damperopt.optimizer.jobs import StepSteerLimits
 
         lim = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
-        ss = res["step_steer"]
+        ss = res.step_steer
         for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
             for metric in ("overshoot", "response_time", "settling_time"):
                 limit = getattr(lim, f"{key}_{metric}")
@@ -247,7 +198,7 @@ def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str
         raw.append(res)
         if sc.role == "objective":
             obj_cols.append(res[metric].mean(axis=1))
-        for i, (ex, what) in enumerate(_violations(job, sc, res, vehicles)):
+        for i, (ex, what) in enumerate(violations(job, sc, res, vehicles)):
             violation[i] += ex
             if ex > worst[i]:
                 worst[i], by[i] = ex, what

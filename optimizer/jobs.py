@@ -12,17 +12,19 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal, Union
 
+import pydantic
 from pydantic import Field, field_validator, model_validator
 
+from damperopt.models import scenario_registry as registry
 from damperopt.models.iso7401 import MILLIKEN_LIMITS
 from damperopt.models.vehicle import Vehicle, load_vehicle, parse_vehicle
 from damperopt.optimizer.revalving import DEFAULT_VELOCITIES
 from damperopt.errors import InputError
 from damperopt.spec import Spec, load_document, parse
 
-__all__ = ["Job", "JobScenario", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
+__all__ = ["Job", "JobScenario", "JOB_SCENARIO_CLASSES", "check_scenario_kind", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
            "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS"]
 
 NAME_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,63}$"
@@ -52,18 +54,57 @@ PARAMETER_LIMITS: dict[str, tuple[float, float, str]] = {
 METRICS = ("fz_dlc", "fz_rms", "body_acc_rms", "travel_rms", "damper_velocity_rms", "lift_off_fraction")
 
 
-class JobScenario(Spec):
-    """One scenario of a job: its name, role and weight around a scenario spec of :mod:`models.scenarios`."""
+class _JobKeys(Spec):
+    """The keys a job adds to a scenario spec: its name, role and weight."""
 
-    model_config = {"extra": "allow", "frozen": True}
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
-    kind: str
     role: Literal["objective", "constraint"] = "objective"
     weight: float = Field(1.0, gt=0)
 
     def scenario_data(self) -> dict:
         """The scenario spec without the job's keys (name, role, weight)."""
         return {k: v for k, v in self.model_dump().items() if k not in ("name", "role", "weight")}
+
+
+def _job_scenario_class(spec: type) -> type:
+    """The job form of a registered scenario spec: the spec's fields and the job's keys."""
+    return pydantic.create_model(f"Job{spec.__name__}", __base__=(_JobKeys, spec), __module__=__name__,
+                                 __doc__=f"A job scenario: {(spec.__doc__ or spec.__name__).strip()}")
+
+
+#: Kind -> its job scenario class (each a subclass of the kind's spec class).
+JOB_SCENARIO_CLASSES: dict[str, type] = {kind: _job_scenario_class(spec) for kind, spec in registry.SPECS.items()}
+#: One scenario of a job: the spec of its kind (discriminated on ``kind``), with name, role and weight.
+JobScenario = Annotated[Union[tuple(JOB_SCENARIO_CLASSES.values())], Field(discriminator="kind")]  # type: ignore[valid-type]
+
+
+def check_scenario_kind(data: Any, model: Any, where: str) -> None:
+    """A job scenario's kind and role against the registry, before its fields are validated.
+
+    Raises
+    ------
+    InputError
+        The kind is unknown or not run by the job's model, has no optimisation metric, or
+        cannot take the role given.
+    """
+    if not isinstance(data, dict) or model not in registry.FAMILIES:
+        return  # not a mapping / a bad model: the field validation names it
+    e = registry.entry(data.get("kind"), model, where)
+    role = data.get("role", "objective")
+    if not e.roles:
+        obj = registry.job_kinds("objective")
+        only = [k for k in registry.job_kinds("constraint") if k not in obj]
+        raise InputError(f"{where}.kind = {e.kind!r}: has no optimisation metric; a job takes {', '.join(obj)} "
+                         f"(objective) and {', '.join(only)} (constraint)", field=f"{where}.kind")
+    if role in ("objective", "constraint") and role not in e.roles:
+        raise InputError(f"{where}.role = {role!r}: a {e.kind} scenario is a {' or '.join(e.roles)} only; "
+                         f"give role: {e.roles[0]}", field=f"{where}.role")
+
+
+def _check_kinds(data: Any) -> None:
+    if isinstance(data, dict) and isinstance(data.get("scenarios"), (list, tuple)):
+        for i, sc in enumerate(data["scenarios"]):
+            check_scenario_kind(sc, data.get("model", "quarter"), f"scenarios.{i}")
 
 
 class SearchSpec(Spec):
@@ -162,6 +203,15 @@ class RevalvingOptions(Spec):
 class Job(Spec):
     """An optimisation job (spec/jobs.md)."""
 
+    @model_validator(mode="before")
+    @classmethod
+    def _kinds(cls, data):
+        try:
+            _check_kinds(data)
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        return data
+
     name: str = Field(pattern=NAME_PATTERN)
     vehicle: dict | None = None
     vehicle_file: str | None = None
@@ -193,22 +243,12 @@ class Job(Spec):
 
 def _check_semantics(job: Job) -> None:
     """Checks that need the vehicle and the scenario specs."""
-    from damperopt.models.handling import parse_handling_scenario
-    from damperopt.models.scenarios import parse_scenario
-
     vehicle = job.vehicle_spec()
     for i, s in enumerate(job.scenarios):
-        if s.kind in ("step_steer", "skidpad", "ramp_steer", "pulse_steer", "sine_sweep") and job.model != "full":
-            raise InputError(f"scenarios.{i}.kind = {s.kind!r}: a handling scenario needs model: full, "
-                             f"not {job.model!r}", field=f"scenarios.{i}.kind")
-        if s.kind in ("ramp_steer", "pulse_steer", "sine_sweep"):
-            raise InputError(f"scenarios.{i}.kind = {s.kind!r}: has no optimisation metric; a job takes "
-                             "straight_line, bump and skidpad (objective) and step_steer (constraint)",
-                             field=f"scenarios.{i}.kind")
-        if s.kind == "step_steer" and s.role != "constraint":
-            raise InputError(f"scenarios.{i}.role = {s.role!r}: a step_steer scenario is a constraint (its ISO 7401 "
-                             "limits); give role: constraint", field=f"scenarios.{i}.role")
-        (parse_handling_scenario if job.model == "full" else parse_scenario)(s.scenario_data(), f"scenarios.{i}")
+        registry.check_for(s, job.model, f"scenarios.{i}")
+        if s.role == "objective" and job.objective.metric not in registry.entry(s.kind, job.model).metrics:
+            raise InputError(f"objective.metric = {job.objective.metric!r}: scenario {s.name!r} ({s.kind}) does "
+                             "not give it", field="objective.metric")
     for axle in job.search.axles:
         if getattr(vehicle, axle) is None:
             raise InputError(f"search.axles: the vehicle has no {axle!r} axle", field="search.axles")
@@ -251,6 +291,7 @@ def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
         vehicle = load_vehicle(path)
         data = {k: v for k, v in data.items() if k != "vehicle_file"}
         data["vehicle"] = vehicle.model_dump(exclude_none=True)
+    _check_kinds(data)  # before the fields, so the error names its field
     job = parse(Job, data)
     job.vehicle_spec()
     _check_semantics(job)

@@ -85,7 +85,7 @@ def _histogram(out: Path, base_raw, rec_raw, scenario_name: str) -> str | None:
     if "damper_velocity_histogram" not in base_raw:
         return None
     hb, hr = base_raw["damper_velocity_histogram"][0], rec_raw["damper_velocity_histogram"][0]
-    wheels = base_raw["wheels"]
+    wheels = base_raw.wheels
     edges = np.asarray(VELOCITY_BIN_EDGES) * 1e3
     width = edges[1] - edges[0]
     centres = np.concatenate([[edges[0] - width / 2], (edges[:-1] + edges[1:]) / 2, [edges[-1] + width / 2]])
@@ -106,12 +106,12 @@ def _histogram(out: Path, base_raw, rec_raw, scenario_name: str) -> str | None:
 
 def _step_steer(out: Path, job, base_raw_all, rec_raw_all) -> str | None:
     for sc, b, r in zip(job.scenarios, base_raw_all, rec_raw_all):
-        if sc.kind == "step_steer" and "traces" in b and "traces" in r:
+        if b.step_steer is not None and b.traces is not None and r.traces is not None:
             fig, axs = plt.subplots(2, 1, figsize=(7, 6), dpi=110, sharex=True)
             for raw, label in ((b, "current"), (r, "recommended")):
-                t = np.asarray(raw["traces"]["time"])
-                axs[0].plot(t, np.asarray(raw["traces"]["yaw_rate"])[0], label=label)
-                axs[1].plot(t, np.asarray(raw["traces"]["lateral_acceleration"])[0], label=label)
+                t = np.asarray(raw.traces["time"])
+                axs[0].plot(t, np.asarray(raw.traces["yaw_rate"])[0], label=label)
+                axs[1].plot(t, np.asarray(raw.traces["lateral_acceleration"])[0], label=label)
             axs[0].set_ylabel("yaw rate [rad/s]")
             axs[1].set_ylabel("lateral acceleration [m/s²]")
             axs[1].set_xlabel("time [s]")
@@ -127,7 +127,12 @@ def _step_steer(out: Path, job, base_raw_all, rec_raw_all) -> str | None:
 
 
 def write_result_plots(out: Path, job, base, rec_vehicle, lines, result, base_raw, rec_raw) -> list[str]:
-    """Write the result plots into ``out``; return their file names."""
+    """Write the result plots into ``out``; return their file names.
+
+    ``result`` is the result document (:class:`~optimizer.result.JobResult` as JSON
+    types); ``base_raw`` and ``rec_raw`` the baseline's and the recommendation's
+    :class:`~models.scenario_registry.ScenarioRun` of each scenario of the job.
+    """
     names = _objective_plots(out, lines, result, job.objective.metric)
     names.append(_damper_plot(out, base, rec_vehicle, result, list(job.search.axles)))
     first = next(k for k, s in enumerate(job.scenarios) if s.role == "objective")

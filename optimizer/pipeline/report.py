@@ -1,0 +1,93 @@
+"""Step 8: the report: the windows as coefficients and damping ratios, the revalving
+specification, and the :class:`~optimizer.result.JobResult`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from damperopt.models.damping import critical_damping
+from damperopt.models.vehicle import corner_sprung_mass
+from damperopt.optimizer.evaluate import searched_damper
+from damperopt.optimizer.jobs import spec_hash
+from damperopt.optimizer.pipeline.context import RunContext
+from damperopt.optimizer.pipeline.final import FinalRuns
+from damperopt.optimizer.pipeline.problems import JobOptima
+from damperopt.optimizer.result import AxleWindowResult, Baseline, ConstraintResult, JobResult, ScenarioResult
+from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving
+from damperopt.optimizer.windows import coefficient_ranges, damping_ratio_ranges
+
+__all__ = ["Report", "report", "SCENARIO_METRICS"]
+
+#: Metrics reported per objective scenario at its optimum (per wheel).
+SCENARIO_METRICS = ("fz_rms", "fz_dlc", "body_acc_rms", "travel_rms", "travel_peak", "damper_velocity_rms",
+                    "lift_off_fraction", "drift")
+
+
+@dataclass(frozen=True)
+class Report:
+    """The job's result document and its revalving specification."""
+
+    result: JobResult
+    revalving: RevalvingSpec
+
+
+def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
+    """The window of one axle as JobResult reports it, and its revalving targets."""
+    base, model = ctx.base, ctx.job.search.damper_model
+    ax = getattr(base, axle)
+    win = optima.windows[axle]
+    params = win.params
+    fixed_damper = searched_damper(ax.damper, model, optima.optimum[axle], f"vehicle.{axle}.damper")
+    fixed = fixed_damper.model_dump()
+    c_crit = float(critical_damping(ax.spring_rate, corner_sprung_mass(base, axle)))
+    out: dict = {p: [float(v[0]), float(v[1])] for p, v in params.items()}
+    if model == "dual_rate":
+        coeff = coefficient_ranges(params, fixed)
+        out.update({k: [float(v[0]), float(v[1])] for k, v in coeff.items()})
+        out["damping_ratio"] = {k: [round(v[0], 4), round(v[1], 4)]
+                                for k, v in damping_ratio_ranges(coeff, c_crit).items()}
+        out.setdefault("knee", [fixed["knee"], fixed["knee"]])
+        out.setdefault("c_high", [fixed["c_high"], fixed["c_high"]])
+    elif model == "linear":
+        out["damping_ratio"] = {"low_speed": [params["c"][0] / c_crit, params["c"][1] / c_crit]}
+    out["critical_damping"] = c_crit
+    out["bound_by"] = win.bound_by
+    revalving = axle_revalving(
+        axle, fixed_damper, {p: tuple(v) for p, v in params.items()}, ctx.job.revalving.velocities,
+        current=ax.damper,
+        header={"motion_ratio": ax.motion_ratio, "critical_damping_N_s_m": round(c_crit, 1),
+                "damping_ratio": out.get("damping_ratio"),
+                "knee_m_s": fixed.get("knee", fixed.get("knee_compression")),
+                "high_speed_coefficient_N_s_m": fixed.get("c_high", fixed.get("high_speed_compression"))})
+    return AxleWindowResult(**out), revalving
+
+
+def report(ctx: RunContext, optima: JobOptima, final: FinalRuns, constraints: dict[str, ConstraintResult],
+           version: str, elapsed_s: float) -> Report:
+    """Assemble the result document (``artifacts`` empty: the writer adds the plots it writes)."""
+    job = ctx.job
+    objectives = final.objectives
+    base_objs, rec_objs = objectives[0], objectives[1]
+    base_obj, rec_obj = float(ctx.weighted(base_objs)), float(ctx.weighted(rec_objs))
+    scenarios = []
+    for j, s in enumerate(ctx.objectives):
+        r = final.runs[[k for k, sc in enumerate(job.scenarios) if sc.name == s.name][0]]
+        metrics = {m: {w: float(r[m][2 + j, k]) for k, w in enumerate(r.wheels)} for m in SCENARIO_METRICS if m in r}
+        scenarios.append(ScenarioResult(
+            name=s.name, weight=s.weight, optimum=optima.scenario_optima[s.name], objective=float(objectives[2 + j, j]),
+            baseline_objective=float(base_objs[j]), metrics=metrics, intervals=optima.intervals[s.name]))
+    header = {"job": job.name, "spec_hash": spec_hash(job), "vehicle": ctx.base.name or "", "version": version}
+    windows, axles_rev = {}, []
+    for a in job.search.axles:
+        windows[a], rev = _axle_window(ctx, optima, a)
+        axles_rev.append(rev)
+    revalving = RevalvingSpec(header, tuple(axles_rev))
+    result = JobResult(
+        name=job.name, spec_hash=header["spec_hash"], version=version, model=job.model, method=job.search.method,
+        evaluations=optima.evaluations + final.size, search=dict(optima.search), elapsed_s=round(elapsed_s, 3),
+        baseline=Baseline(objective=base_obj, per_scenario={s.name: float(base_objs[j])
+                                                            for j, s in enumerate(ctx.objectives)}),
+        optimum=optima.optimum, objective=rec_obj, scenarios=scenarios, constraints=constraints, windows=windows,
+        objective_change=(rec_obj - base_obj) / base_obj if base_obj else None,
+        revalving=revalving.to_dict(), artifacts=[])
+    return Report(result, revalving)

@@ -1,0 +1,65 @@
+"""Step 5: each axle's window: the envelope of the scenario optima, shrunk to its feasible part.
+
+The feasibility lines of every axle and parameter (the others at the recommended
+setting, clipped into the envelope) are simulated first in one batch;
+:func:`optimizer.windows.shrink_to_feasible`'s own calls then hit the evaluator's memory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from damperopt.optimizer.pipeline.context import RunContext
+from damperopt.optimizer.pipeline.optima import Optima
+from damperopt.optimizer.pipeline.search import Searched
+from damperopt.optimizer.windows import AxleWindow, envelope, shrink_to_feasible
+
+__all__ = ["windows"]
+
+
+def _feasibility_rows(ctx: RunContext, s: Searched, optima: Optima) -> list[np.ndarray]:
+    problem, x_w, points = s.problem, optima.weighted, ctx.job.window.points
+    rows = []
+    for a in problem.axles:
+        env = envelope({n: problem.split(x)[a] for n, (x, _) in optima.scenario.items()})
+        for p_name, (lo, hi) in env.params.items():
+            if hi <= lo:
+                continue
+            k = problem.names.index(f"{a}.{p_name}")
+            anchor = np.clip(x_w, problem.lower, problem.upper)
+            anchor[k] = np.clip(x_w[k], lo, hi)
+            g = np.unique(np.concatenate([np.linspace(lo, hi, points), [anchor[k]]]))
+            for i_other, n_other in enumerate(problem.names):  # others at the anchor, clipped into the window
+                a2, p2 = n_other.split(".", 1)
+                if a2 == a and p2 in env.params and i_other != k:
+                    anchor[i_other] = np.clip(x_w[i_other], *env.params[p2])
+            X = np.tile(anchor, (g.size, 1))
+            X[:, k] = g
+            rows.append(X)
+    return rows
+
+
+def windows(ctx: RunContext, s: Searched, optima: Optima) -> dict[str, AxleWindow]:
+    """The window of each axle of the problem, ``bound_by`` naming the scenario or the
+    constraint that sets each end."""
+    problem, ev, x_w = s.problem, s.evaluator, optima.weighted
+    pre = _feasibility_rows(ctx, s, optima)
+    if pre:
+        ev(np.vstack(pre))
+    out = {}
+    recommended = problem.split(x_w)
+    for a in problem.axles:
+        w = envelope({n: problem.split(x)[a] for n, (x, _) in optima.scenario.items()})
+        free = {p: b for p, b in w.params.items()
+                if ctx.job.search.parameters[p][1] > ctx.job.search.parameters[p][0]}
+
+        def feasible(cands, a=a):
+            X = np.array([[c.get(n.split(".", 1)[1], x_w[k]) if n.startswith(a + ".") else x_w[k]
+                           for k, n in enumerate(problem.names)] for c in cands])
+            _, V, by = ev(X)
+            return [(bool(v <= 0), b) for v, b in zip(V, by)]
+
+        shrunk = shrink_to_feasible(AxleWindow(free, {p: w.bound_by[p] for p in free}), recommended[a], feasible,
+                                    points=ctx.job.window.points)
+        out[a] = AxleWindow({**w.params, **shrunk.params}, {**w.bound_by, **shrunk.bound_by})
+    return out
