@@ -1,6 +1,6 @@
 """Transient response metrics of the sprung mass after steps and bumps.
 
-Definitions (the half-car study, seed 003, and spec/scenarios.md):
+Definitions (the half-car smart-damper thesis and docs/scenarios.md):
 
 - ``settling_time`` [s]: from the start of the input until the response stays
   within +-2 % (``tolerance``) of its final value; the band is 2 % of the step
@@ -14,7 +14,7 @@ Definitions (the half-car study, seed 003, and spec/scenarios.md):
 References
 ----------
 .. [1] K. Ogata, *Modern Control Engineering*, 5th ed., Prentice Hall, 2010, section 5-3.
-.. [2] Half-car smart-damper thesis (seed 003), chapter 6: settling time after a
+.. [2] Half-car smart-damper thesis (docs/references.md), chapter 6: settling time after a
    0.1 m front step and a 0.34 m x 0.06 m half-sine bump.
 """
 

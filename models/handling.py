@@ -1,7 +1,7 @@
 """Full-car scenarios: straight line, skidpad, step/ramp/pulse steer, sine sweep.
 
 Each runner takes one vehicle or a batch of vehicles (typically differing in
-their dampers) and a scenario spec (spec/scenarios.md), runs
+their dampers) and a scenario spec (docs/scenarios.md), runs
 :func:`models.full_car.simulate_full_car` and returns metrics per batch member:
 
 - ride metrics per wheel ``FL, FR, RL, RR`` (:mod:`models.metrics`: fz_rms, fz_dlc,
@@ -531,7 +531,7 @@ def simulate_metrics(vehicle, scenario, keep_traces: bool = False) -> dict:
     -------
     dict
         ``{"model": "full", "scenario": kind, "metrics": {...}}``: per-wheel ride
-        metrics under ``FL, FR, RL, RR``, ``handling`` (spec/scenarios.md keys) and the
+        metrics under ``FL, FR, RL, RR``, ``handling`` (docs/scenarios.md keys) and the
         scenario's own block (``iso7401``, ``pulse``, ``sweep``; ``slid`` on a skidpad);
         a skidpad with ``direction: both`` has one such block per direction. With
         ``keep_traces`` the steer scenarios also return ``traces`` (not JSON).

@@ -1,4 +1,4 @@
-"""Optimisation jobs: the document of spec/jobs.md, validated, hashed and counted.
+"""Optimisation jobs: the document of docs/jobs.md, validated, hashed and counted.
 
 A job is one YAML or JSON document; the same document is a CLI job file and the
 body of ``POST /v1/jobs``. :func:`parse_job` validates it (errors name the field by
@@ -201,7 +201,7 @@ class RevalvingOptions(Spec):
 
 
 class Job(Spec):
-    """An optimisation job (spec/jobs.md)."""
+    """An optimisation job (docs/jobs.md)."""
 
     @model_validator(mode="before")
     @classmethod
@@ -273,7 +273,7 @@ def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
     Parameters
     ----------
     data : mapping
-        The job (spec/jobs.md).
+        The job (docs/jobs.md).
     base_dir : path, optional
         Folder a ``vehicle_file`` is resolved against; without it a job must carry
         its vehicle inline (as over HTTP).

@@ -27,7 +27,7 @@ from damperopt.errors import InputError
 __all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "revalving_from_dict", "CSV_COLUMNS"]
 
 DEFAULT_VELOCITIES = (0.0125, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3)
-"""Dyno velocities [m/s] of spec/jobs.md."""
+"""Dyno velocities [m/s] of docs/jobs.md."""
 
 CSV_COLUMNS = ("axle", "velocity_m_s", "compression_min_N", "compression_max_N", "rebound_min_N",
                "rebound_max_N", "current_compression_N", "current_rebound_N")

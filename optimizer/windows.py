@@ -1,6 +1,6 @@
 """Adjustment windows: the envelope of per-scenario optima, shrunk to the feasible part.
 
-The URE05e study's method [1]_, made exact (spec/jobs.md):
+The URE05e study's method [1]_, made exact (docs/jobs.md):
 
 1. every objective scenario s has its own constrained optimum p*_s;
 2. the window of each searched parameter is the envelope [min_s p*_s, max_s p*_s];

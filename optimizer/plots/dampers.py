@@ -1,6 +1,6 @@
 """Damper plots: force–velocity curves with constant-damping-ratio lines, and dyno fits.
 
-Compression is positive on both axes (spec/vehicle.md). Lines of constant damping
+Compression is positive on both axes (docs/vehicle-file.md). Lines of constant damping
 ratio are ``F = zeta * C_crit * v`` for the corner's ``C_crit`` (damper form,
 :func:`models.damping.critical_damping`).
 """

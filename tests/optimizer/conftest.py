@@ -1,4 +1,4 @@
-"""Shared job documents for the optimiser tests (the URE05e corners of seed 002, table 3.1)."""
+"""Shared job documents for the optimiser tests (the URE05e corners of van Rijk 2010, table 3.1)."""
 
 import copy
 

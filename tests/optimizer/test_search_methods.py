@@ -1,6 +1,6 @@
 """Every search method against the analytic tyre-load optimum of the quarter car.
 
-Reference: the URE05e front corner (seed 002, table 3.1) with a linear damper on the
+Reference: the URE05e front corner (van Rijk 2010, table 3.1) with a linear damper on the
 study's road S(n) = 2e-6 n^-2 over 0.011-2.83 cycles/m at 20 m/s. The analytic optimum
 of fz_rms is found by the frequency-domain integral of the linear model over the same
 band (models.linear.spectral_rms): 3476 N s/m. The time-domain objective of one 60 s

@@ -1,4 +1,4 @@
-"""Adjustment windows and revalving specifications against the URE05e study (seed 002, ch. 4).
+"""Adjustment windows and revalving specifications against the URE05e study (van Rijk 2010, ch. 4).
 
 The study's final specification: c in [3000, 4000] N s/m, e_d in [0.2, 0.6], high-speed
 1500 N s/m, knee 50 mm/s -> low-speed rebound 3600-6400, compression 1200-3200 N s/m;
