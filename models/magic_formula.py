@@ -365,7 +365,7 @@ LOAD_FACTORS = (0.5, 1.0, 1.5)
 
 AXES_NOTE = ("ISO-W (TYDEX W-axis) contact axes, as the property file assumes: x forward along the wheel "
              "heading, y to the left, z up; slip angle and slip ratio as the file defines them (kappa > 0 "
-             "driving gives Fx > 0; with this file's sign of PKY1 a positive slip angle gives {fy_sign} Fy); "
+             "driving gives Fx > 0; with this file's cornering stiffness a positive slip angle gives {fy_sign} Fy); "
              "camber gamma > 0 is the inclination of the ISO-W y axis (top of the wheel to the right); "
              "forces at the file's reference speed, turn slip ignored")
 
@@ -438,6 +438,7 @@ def show_document(tyre: TyreProperties, load: float | None = None, camber_deg: f
         "vertical_stiffness_N_per_m": tyre.vertical_stiffness,
         "camber_deg": float(camber_deg),
         "pressure_Pa": tyre.coefficients()["INFLPRES"] or None,
+        "notes": list(tyre.notes),
         "unknown_keys": list(tyre.unknown),
         "loads": loads,
     }

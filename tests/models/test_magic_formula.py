@@ -1,11 +1,9 @@
 """The Magic Formula (MF 5.2 and MF 6.1) against closed forms of its own equations.
 
-No independent reference numbers were available for these tests (see
-tests/data/tyres/README.md: no public property file with published force values and a
-licence allowing redistribution was at hand, and no reference implementation such as
-MFeval could be run here). So every check is a closed form the published equations
-reduce to at special points, computed here by hand from the file's coefficients
-(plain ``math``, not the module's code), with the tolerance each limit allows:
+The comparison with a reference implementation (MFeval) is in test_magic_formula_mfeval.py;
+here every check is a closed form the published equations reduce to at special points,
+computed by hand from the file's coefficients (plain ``math``, not the module's code),
+with the tolerance each limit allows:
 
 * small-slip cornering and slip stiffness ``B C D`` (central difference, h = 1e-6:
   truncation O(h^2 B^3), relative error < 1e-7 -> tolerance 1e-6);

@@ -5,8 +5,8 @@ At Fz = Fz0 (dfz = 0), gamma = 0 and the nominal pressure, the MF 5.2 and MF 6.1
 Pacejka (3rd ed. 4.E9-4.E67) reduce to the first coefficient of each factor, written out
 below by hand (plain ``math``). The forces must match to 1e-9 relative or 1e-6 N (the 1e-6
 regularisation of B = K / (C D + eps) in the implementation, omitted here); this is a
-check of the implementation against the published equations in their reduced form, not an
-independent measurement (none was available, see the README).
+check of the implementation against the published equations in their reduced form
+(MFeval's values for the same files: test_magic_formula_mfeval.py).
 """
 
 from __future__ import annotations

@@ -54,6 +54,8 @@ def run_show(args: argparse.Namespace) -> int:
     print(f"{doc['file']}: MF {doc['magic_formula_version']} (FITTYP {doc['fittyp']}), {doc['tyre_side']} tyre, "
           f"FNOMIN {doc['nominal_load_N']:.0f} N, R0 {doc['unloaded_radius_m']:.4f} m, camber {doc['camber_deg']:g} deg")
     print(f"axes: {doc['axes']}")
+    for n in doc["notes"]:
+        print(f"note: {n}")
     for u in doc["unknown_keys"]:
         print(f"note: unknown key kept, not used: {u}")
     for ld in doc["loads"]:
