@@ -1,30 +1,38 @@
-"""Full-car batch throughput against scipy's solve_ivp, measured in the same run.
+"""Full-car batch throughput: the compiled stepping core against the previous NumPy
+core and scipy's solve_ivp, measured in the same run.
 
 Throughput is config-seconds per wall-second: batch size x simulated time / wall
 time. The batch is 200 URE05e variants (examples/ure05e_vehicle.yaml) differing in
 their front and rear dual-rate damper coefficient c (1000..8000 N s/m), in a
 step steer of 10 deg at 16.1 m/s on a flat road (the cost of a step does not
-depend on the road; building the model and tabulating the dampers is included in
-the wall time). The baseline integrates one
-member with ``solve_ivp`` (RK45, rtol 1e-6, atol 1e-9) on the same right-hand side
-``x' = A x + B u + E r(x)`` (same damper and tyre laws, piecewise-constant inputs).
-Target: >= 1000 config-s/s on a 2-core machine.
+depend on the road). Two figures: the simulation alone (discretisation, damper
+tables and the time loop) and with the model build (``full_car_from_vehicle`` from
+200 vehicle specs). The NumPy core is the one kept as the test reference
+(tests/models/reference_numpy_core.py), on the same car. The solve_ivp baseline
+integrates one member (RK45, rtol 1e-6, atol 1e-9) on the same right-hand side
+``x' = A x + B u + E r(x)``. Memory: tracemalloc peak of a separate run (not timed).
+Target (issue 11): >= 10,000 config-s/s.
 
-Run: ``python benchmarks/bench_full_car.py [--batch 200] [--duration 5]``.
+Run: ``python benchmarks/bench_full_car.py [--batch 200] [--duration 5] [--threads N]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import sys
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from damperopt.models.full_car import N_STATES, _residual_function, full_car_from_vehicle, simulate_full_car
+from damperopt.models.full_car import N_STATES, full_car_from_vehicle, simulate_full_car
 from damperopt.models.vehicle import load_vehicle
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "models"))
+import reference_numpy_core as numpy_core  # noqa: E402  (the previous NumPy core, kept for the tests)
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ure05e_vehicle.yaml"
 
@@ -45,22 +53,41 @@ def main(argv=None) -> None:
     ap.add_argument("--batch", type=int, default=200)
     ap.add_argument("--duration", type=float, default=5.0)
     ap.add_argument("--step", type=float, default=0.001)
+    ap.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     args = ap.parse_args(argv)
+    if args.threads:
+        import numba
+        numba.set_num_threads(args.threads)
     vs = batch_vehicles(args.batch)
     u, h = 16.1, args.step
     steps = int(round(args.duration / h))
     steer = np.zeros(steps)
     k0, kr = int(0.5 / h), int(0.1 / h)
     steer[k0:k0 + kr] = np.radians(10.0) / vs[0].steering_ratio / (kr * h)
+    simulate_full_car(full_car_from_vehicle(vs[:2], u), h, steer_rate=steer[:50], keep=("yaw_rate",))  # warm
 
     t0 = time.perf_counter()
     car = full_car_from_vehicle(vs, u)
+    t1 = time.perf_counter()
     run = simulate_full_car(car, h, steer_rate=steer, keep=("yaw_rate",))
-    wall = time.perf_counter() - t0
-    ours = args.batch * args.duration / wall
+    t2 = time.perf_counter()
+    sim, build = t2 - t1, t1 - t0
+    ours, ours_build = args.batch * args.duration / sim, args.batch * args.duration / (sim + build)
+
+    t3 = time.perf_counter()
+    ref = numpy_core.simulate_full_car(car, h, steer_rate=steer, keep=("yaw_rate",))
+    wall_np = time.perf_counter() - t3
+    rate_np = args.batch * args.duration / wall_np
+    agree = float(np.max(np.abs(run.outputs["yaw_rate"] - ref.outputs["yaw_rate"]))
+                  / np.max(np.abs(ref.outputs["yaw_rate"])))
+
+    tracemalloc.start()
+    simulate_full_car(car, h, steer_rate=steer, keep=("yaw_rate",))
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
 
     one = full_car_from_vehicle(vs[:1], u)
-    res = _residual_function(one, True)
+    res = numpy_core._residual_function(one, True)
     A, B, E = one.A[0], one.B[0], one.E[0]
 
     def rhs(t, x):
@@ -76,13 +103,18 @@ def main(argv=None) -> None:
     ivp = args.duration / wall_ivp
     r_end = float(run.outputs["yaw_rate"][-1, 0])
     r_ivp = float(sol.y[16, -1])
-    print(f"full car, batch {args.batch}, {args.duration:g} s at h = {h * 1e3:g} ms: {wall:.2f} s wall "
-          f"(build included) -> {ours:,.0f} config-s/s")
-    print(f"solve_ivp RK45 (rtol 1e-6), one config: {wall_ivp:.2f} s wall, {sol.nfev} evaluations -> "
-          f"{ivp:,.1f} config-s/s")
-    print(f"ratio: {ours / ivp:,.0f}x; final yaw rate member 0: fixed step {r_end:.6f}, solve_ivp {r_ivp:.6f} rad/s "
+    import numba
+    print(f"full car, batch {args.batch}, {args.duration:g} s at h = {h * 1e3:g} ms, {numba.get_num_threads()} "
+          f"numba threads")
+    print(f"  compiled core : {ours:12,.0f} config-s/s  (simulation {sim:.3f} s; with the model build "
+          f"{build:.3f} s: {ours_build:,.0f} config-s/s; target >= 10,000)")
+    print(f"  NumPy core    : {rate_np:12,.0f} config-s/s  (wall {wall_np:.2f} s) -> compiled {ours / rate_np:.1f}x; "
+          f"yaw rates agree to {agree:.1e} relative")
+    print(f"  solve_ivp     : {ivp:12,.1f} config-s/s  (RK45 rtol 1e-6, one config, {sol.nfev} evaluations) -> "
+          f"{ours / ivp:,.0f}x; final yaw rate member 0: {r_end:.6f} vs {r_ivp:.6f} rad/s "
           f"(rel. diff {abs(r_end - r_ivp) / abs(r_ivp):.1e})")
-    print(f"target >= 1000 config-s/s: {'met' if ours >= 1000 else 'NOT met'}")
+    print(f"  peak memory   : {peak / 2**20:12,.1f} MiB (tracemalloc, the simulation of the batch; its whole "
+          f"25-state trace would be {steps * args.batch * N_STATES * 8 / 2**20:,.0f} MiB)")
 
 
 if __name__ == "__main__":

@@ -96,13 +96,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from damperopt.models.integrate import discretise, integrate
+from damperopt.models.integrate import discretise
 from damperopt.models.ride import G_ACC, DamperTable
 from damperopt.models.tyres import TyreLateral
 from damperopt.errors import InputError
 
 __all__ = ["WHEELS", "FullCar", "full_car_from_vehicle", "FullCarRun", "simulate_full_car", "OUTPUTS",
-           "required_handling_keys", "static_loads", "step_rule"]
+           "required_handling_keys", "static_loads", "step_rule", "full_car_stepper"]
 
 WHEELS = ("FL", "FR", "RL", "RR")
 _PAIR = (1, 0, 3, 2)
@@ -494,94 +494,38 @@ def _is_shared(car: FullCar) -> bool:
     return all(np.array_equal(M, np.broadcast_to(M[:1], M.shape)) for M in (car.A, car.B, car.E, car.C))
 
 
-def _residual_function(car: FullCar, shared: bool):
-    """``r(x, u) -> (r, aux)`` in the layout of :func:`models.integrate.integrate` (batch last).
+def full_car_stepper(car: FullCar, step: float):
+    """The full car as a :class:`models.core.Stepper`: exact discretisation of the linear
+    part (one matrix when the batch shares it, :func:`_is_shared`), the four corners'
+    residual forces and the lateral tyre law minus its linear reference ``C0``."""
+    from damperopt.models.core import Corners, Stepper, Tyres, sparse_form
 
-    ``aux`` rows: tyre loads Fz >= 0 (4) [N], slip angles (4) [rad].
-    """
     p, nb = car.p, car.batch
     n = N_STATES
-    idx = [car.output_index(f"damper_velocity_{w}") for w in WHEELS] + \
-        [car.output_index(f"slip_angle_{w}") for w in WHEELS]
-    W = car.C[:, idx, :n]  # (nb, 8, n): damper velocities and slip angles from the state
-    if shared:
-        W0 = np.ascontiguousarray(W[0])
-        rows = lambda x: W0 @ x  # noqa: E731
-    else:
-        Wt = np.ascontiguousarray(W.transpose(1, 2, 0))  # (8, n, nb)
-        rows = lambda x: np.einsum("knb,nb->kb", Wt, x)  # noqa: E731
-    fz0 = p["fz0"].T.copy()
-    kt, ct = p["kt"].T.copy(), p["ct"].T.copy()
-    has_ct = bool(np.any(ct != 0))
-    inv_mr = (1.0 / p["mr"]).T.copy()
-    c0 = car.c0.T.copy()
-    gap = np.where(np.isfinite(p["gap"]), p["gap"], 0.0).T.copy()
-    kbs = np.where(np.isfinite(p["gap"]), p["kbs"], 0.0).T.copy()
-    has_bs = bool(np.any(kbs > 0))
+    shared = _is_shared(car)
+    disc = discretise(car.A[:1], car.B[:1], car.E[:1], step) if shared else discretise(car.A, car.B, car.E, step)
+    M = sparse_form(np.concatenate([disc.Phi, disc.Gu, disc.Gr], axis=-1))
+    dv = [car.output_index(f"damper_velocity_{w}") for w in WHEELS]
+    sa = [car.output_index(f"slip_angle_{w}") for w in WHEELS]
+    T = lambda a: np.ascontiguousarray(np.asarray(a).T)  # noqa: E731  (nb, 4) -> (4, nb)
     unique = p["damper_unique"]
     table = DamperTable.build(unique, len(unique))
-    law = table.evaluator(p["damper_index"].T.copy())
-    offset = np.asarray(car.damper.force(np.zeros(4 * nb)), float).reshape(nb, 4).T.copy()
     ty = car.tyres
-    tyre_T = TyreLateral(*(np.ascontiguousarray(np.asarray(getattr(ty, f)).T) for f in ty.__dataclass_fields__))
-    C0 = p["C0"].T.copy()
-    iD, iU = slice(_D, _D + 4), slice(_IZU, _IZU + 4)
-
-    def residual(x, u):
-        r = np.empty((N_RESID, nb))
-        aux = np.empty((8, nb))
-        va = rows(x)
-        v = va[:4]
-        # a diverging run (a car that spun off a skidpad) must reach the integrator's
-        # divergence check, not break the table look-up: non-finite velocities read as 0
-        vt = v if np.isfinite(v).all() else np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0)
-        f = law(vt) - offset - c0 * v
-        if has_bs:
-            f += kbs * np.maximum(-x[:4] * inv_mr - gap, 0.0)
-        r[:4] = f * inv_mr
-        fz = fz0 - kt * x[iD]
-        if has_ct:
-            fz -= ct * (x[iU] - u[:4])
-        np.maximum(-fz, 0.0, out=r[4:8])
-        np.maximum(fz, 0.0, out=aux[:4])
-        aux[4:] = va[4:]
-        r[8:] = tyre_T.force(aux[4:], aux[:4]) - C0 * aux[4:]
-        return r, aux
-
-    residual.table = table
-    return residual
-
-
-def _march_shared(disc, x0, U, residual, on_chunk, chunk=500, limit=1.0e4, suggest_step=None):
-    """The stepping of :func:`models.integrate.integrate` for a batch that shares one
-    linear part: one matrix product ``[Phi Gu Gr] @ [x; u; r]`` per step (batch last)."""
-    x = np.ascontiguousarray(np.asarray(x0, float).T)
-    n, nb = x.shape
-    steps = U.shape[0]
-    m = U.shape[-1]
-    q = disc.Gr.shape[-1]
-    K = n + m + q
-    M = np.ascontiguousarray(np.concatenate([disc.Phi[0], disc.Gu[0], disc.Gr[0]], axis=-1))
-    Uc = U[:, :, None] if U.ndim == 2 else np.swapaxes(U, 1, 2)
-    Z = np.empty((chunk, K, nb))
-    with np.errstate(over="ignore", invalid="ignore"):
-        for k0 in range(0, steps, chunk):
-            T = min(chunk, steps - k0)
-            for j in range(T):
-                z = Z[j]
-                z[:n] = x
-                z[n:n + m] = Uc[k0 + j]
-                r, _ = residual(x, z[n:n + m])
-                z[n + m:] = r
-                x = M @ z
-            if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(Z[:T])):
-                t = (k0 + T) * disc.step
-                hint = f"; use step <= {suggest_step:.3g} s" if suggest_step else "; use a smaller step"
-                raise InputError(
-                    f"simulation diverged (non-finite or unbounded state) before t = {t:.3g} s with "
-                    f"step = {disc.step:.3g} s{hint}", field="step")
-            on_chunk(k0, Z[:T], None)
-    return np.ascontiguousarray(x.T)
+    tyres = Tyres(*(T(np.broadcast_to(getattr(ty, f), (nb, 4))) for f in
+                    ("is_linear", "nominal_load", "peak_friction", "friction_load_sensitivity",
+                     "cornering_stiffness", "cornering_stiffness_load_sensitivity", "shape_factor")),
+                  reference=T(p["C0"]), slip=sparse_form(car.C[:, sa, :n]))
+    finite = np.isfinite(p["gap"])
+    corners = Corners(
+        s_index=np.arange(_S, _S + 4), d_index=np.arange(_D, _D + 4), zu_index=np.arange(_IZU, _IZU + 4),
+        velocity=sparse_form(car.C[:, dv, :n]), inv_mr=T(1.0 / p["mr"]), c0=T(car.c0),
+        offset=T(np.asarray(car.damper.force(np.zeros(4 * nb)), float).reshape(nb, 4)),
+        gap=T(np.where(finite, p["gap"], 0.0)), kbs=T(np.where(finite, p["kbs"], 0.0)), fz0=T(p["fz0"]),
+        kt=T(p["kt"]), ct=T(p["ct"]), table=table, law_index=T(p["damper_index"]), tyres=tyres,
+        # a diverging run (a car that spun off a skidpad) must reach the divergence
+        # check, not break the table look-up: non-finite velocities read the law at rest
+        sanitise=True)
+    return Stepper(float(step), M, n, N_INPUTS, corners)
 
 
 @dataclass(frozen=True)
@@ -668,39 +612,34 @@ def simulate_full_car(car: FullCar, step: float, road_velocity=None, steer_rate=
         U[..., _U_DEL] = np.asarray(steer_rate, float)[:, None] if per_member else steer_rate
     if path_rate is not None:
         U[..., _U_PATH] = np.asarray(path_rate, float)[:, None] if per_member else path_rate
-    shared = _is_shared(car)
-    if shared:
-        disc = discretise(car.A[:1], car.B[:1], car.E[:1], step)
-    else:
-        disc = discretise(car.A, car.B, car.E, step)
-    residual = _residual_function(car, shared)
-    C = np.ascontiguousarray(car.C.transpose(1, 2, 0))  # (p, K, nb)
-    fz_rows = [car.output_index(f"fz_{w}") for w in WHEELS]
-    fz0 = car.p["fz0"].T  # (4, nb)
-    kidx = [car.output_index(k) for k in keep]
+    from damperopt.models.core import run, sparse_form
+
+    stepper = full_car_stepper(car, step)
+    rows = list(range(len(car.outputs))) if on_outputs is not None else [car.output_index(k) for k in keep]
+    C = car.C[:, rows, :]
+    O = np.concatenate([C, np.zeros(C.shape[:2] + (3 * 4,))], axis=-1)
+    const = np.zeros((len(rows), nb))
+    fz_names = {car.output_index(f"fz_{w}"): i for i, w in enumerate(WHEELS)}
+    for j, r in enumerate(rows):
+        if r in fz_names:
+            const[j] = car.p["fz0"][:, fz_names[r]]
+    kcol = [rows.index(car.output_index(k)) for k in keep]
     kept = {k: [] for k in keep}
     times = []
-    sel_all = on_outputs is not None
 
-    def on_chunk(k0, Zc, AUX):
-        T = Zc.shape[0]
-        if sel_all:
-            Y = np.einsum("pkb,tkb->tpb", C, Zc)
-            Y[:, fz_rows] += fz0[None]
+    def on_chunk(k0, Y):
+        T = Y.shape[0]
+        if on_outputs is not None:
             on_outputs(k0, {name: Y[:, j] for j, name in enumerate(car.outputs)})
         sel = np.arange((-k0) % keep_every, T, keep_every)
-        if sel.size and kidx:
-            Ys = np.einsum("pkb,tkb->tpb", C[kidx], Zc[sel])
-            for j, name in enumerate(keep):
-                arr = Ys[:, j]
-                if name.startswith("fz_"):
-                    arr = arr + fz0[WHEELS.index(name[3:])][None]
-                kept[name].append(arr)
+        if sel.size and kcol:
+            for name, j in zip(keep, kcol):
+                kept[name].append(Y[sel, j])  # a copy (fancy index): the buffer is reused
             times.append((k0 + sel) * step)
 
     x_init = np.zeros((nb, N_STATES)) if x0 is None else np.asarray(x0, float)
-    march = _march_shared if shared else integrate
-    xf = march(disc, x_init, U, residual, on_chunk, limit=limit, suggest_step=rec)
+    xf = run(stepper, x_init, U, outputs=sparse_form(O), const=const, on_chunk=on_chunk if rows else None,
+             limit=limit, recommended=rec)
     time = np.concatenate(times) if times else np.zeros(0)
     outs = {k: (np.concatenate(v, axis=0) if v else np.zeros((0, nb))) for k, v in kept.items()}
     return FullCarRun(time, outs, xf, step)

@@ -26,13 +26,13 @@ residual adds a spurious growth rate of about ``h * omega_nl**2 / 4`` [1/s] that
 model's own damping must absorb (it does for short contacts such as lift-off and
 bump-stop strikes), and the step becomes useless beyond ``h * omega_nl ~ 2``. The rule used: ``h <= 0.2 / omega_nl`` is recommended
 (:func:`models.ride.step_rule`), ``h > 2 / omega_nl`` is rejected, and a run that
-diverges or turns non-finite raises :class:`~damperopt.errors.InputError` with a
-suggested step. For a Formula Student corner (kt 124.5 kN/m, mu 8.5 kg) the rule
-gives 1.6 ms; 1 ms is the default.
+diverges or turns non-finite raises :class:`~damperopt.errors.SimulationDiverged`
+with one suggested step (:func:`models.core.suggested_step`). For a Formula Student
+corner (kt 124.5 kN/m, mu 8.5 kg) the rule gives 1.6 ms; 1 ms is the default.
 
-All arrays are shaped ``(batch, ...)``; the time loop runs in Python over
-vectorised batch operations, in chunks whose states are handed to a callback
-(metrics accumulate chunk by chunk, so memory does not grow with duration).
+All arrays are shaped ``(batch, ...)``. The time loop of every model is the compiled
+one of :mod:`models.core`; :func:`integrate` here is the NumPy loop for a residual
+written in Python, in chunks whose states are handed to a callback.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ import numpy as np
 import scipy.linalg
 
 from damperopt.errors import InputError
+from damperopt.models.core import diverged
 
 __all__ = ["Discrete", "discretise", "integrate"]
 
@@ -116,7 +117,12 @@ def discretise(A, B, E, step: float) -> Discrete:
 
 def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int = 500,
               limit: float = 1.0e3, suggest_step: float | None = None):
-    """Integrate a batch over a common (or per-member) road input.
+    """Integrate a batch with a residual written in Python (NumPy loop).
+
+    The models step through the compiled core (:func:`models.core.run`); this loop
+    remains for residuals the core does not know (a damper law evaluated by its own
+    ``force`` every step, ``simulate(..., tabulate=False)``), with the same step
+    rule and the same divergence check (:func:`models.core.diverged`).
 
     Internally the batch is the *last* axis (structure of arrays), so every state
     is a contiguous row and one step costs a handful of vector operations.
@@ -140,7 +146,8 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
     limit : float
         A state beyond this magnitude counts as divergence.
     suggest_step : float, optional
-        Step [s] suggested in the divergence message.
+        The step rule's recommended step [s] (the suggestion on divergence, see
+        :func:`models.core.suggested_step`).
 
     Returns
     -------
@@ -179,12 +186,6 @@ def integrate(disc: Discrete, x0, road_velocity, residual, on_chunk, chunk: int 
                 np.multiply(Mt, z[None], out=prod)
                 x = prod.sum(axis=1)
             if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > limit or not np.all(np.isfinite(Z[:T])):
-                t = (k0 + T) * disc.step
-                hint = f"; use step <= {suggest_step:.3g} s" if suggest_step else "; use a smaller step"
-                raise InputError(
-                    f"simulation diverged (non-finite or unbounded state) before t = {t:.3g} s with "
-                    f"step = {disc.step:.3g} s: the step is too large for the stiffest mode{hint}",
-                    field="step",
-                )
+                raise diverged((k0 + T) * disc.step, disc.step, suggest_step)
             on_chunk(k0, Z[:T], AUX[:T])
     return np.ascontiguousarray(x.T)

@@ -20,15 +20,33 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["VELOCITY_BIN_EDGES", "RideAccumulator", "ride_metrics"]
+__all__ = ["VELOCITY_BIN_EDGES", "RideAccumulator", "ride_metrics", "uniform_edges"]
 
 #: Damper-velocity histogram edges [m/s]: 25 mm/s bins from -0.3 to 0.3 m/s,
 #: compression positive; samples beyond fall in the open end bins.
 VELOCITY_BIN_EDGES = np.round(np.linspace(-0.3, 0.3, 25), 6)
 
 
+def uniform_edges(edges) -> tuple[float, float]:
+    """First edge and inverse spacing of uniformly spaced histogram edges, else (0, 0).
+
+    The compiled accumulator guesses a sample's bin from them and corrects the guess
+    against the edges themselves, so the bin is exactly ``searchsorted(edges, v,
+    side="right")``."""
+    edges = np.asarray(edges, float)
+    if edges.size >= 2:
+        d = np.diff(edges)
+        if np.all(d > 0) and np.ptp(d) <= 1e-6 * d.mean():
+            return float(edges[0]), float(1.0 / d.mean())
+    return 0.0, 0.0
+
+
 class RideAccumulator:
     """Running sums for the ride metrics of ``nw`` wheels of a batch.
+
+    The one metrics accumulator: :meth:`add` (compiled, :func:`models._compiled.accumulate_ride`)
+    and the stepping core's time loop (:func:`models.core.run`, which adds each sample
+    inside the loop) update the same arrays with the same per-sample rule.
 
     Parameters
     ----------
@@ -38,6 +56,18 @@ class RideAccumulator:
         Static tyre load [N].
     edges : ndarray, optional
         Velocity histogram edges [m/s].
+
+    Attributes
+    ----------
+    s, ss : ndarray (4, nw, batch)
+        Sums and sums of squares of tyre load minus static, body acceleration, travel
+        and damper velocity (sums about the static load keep precision).
+    lift, peak : ndarray (nw, batch)
+        Samples with Fz <= 0; largest |travel|.
+    hist : ndarray (nw, batch, len(edges) + 1)
+        Samples per damper-velocity bin.
+    n : int
+        Samples per member.
     """
 
     def __init__(self, batch: int, wheels, static_load, edges=VELOCITY_BIN_EDGES):
@@ -46,52 +76,45 @@ class RideAccumulator:
         self.batch = batch
         # internal layout: (wheel, batch), batch last like the integrator
         self.static = np.ascontiguousarray(np.broadcast_to(np.asarray(static_load, float), (batch, nw)).T)
-        self.edges = np.asarray(edges, float)
+        self.edges = np.ascontiguousarray(edges, dtype=float)
         self.n = 0
-        z = lambda: np.zeros((nw, batch))  # noqa: E731
-        self.s = {k: z() for k in ("fz", "acc", "travel", "vel")}
-        self.ss = {k: z() for k in ("fz", "acc", "travel", "vel")}
-        self.lift = z()
-        self.peak = z()
-        self.hist = np.zeros(nw * batch * (self.edges.size + 1))
+        self.s = np.zeros((4, nw, batch))
+        self.ss = np.zeros((4, nw, batch))
+        self.lift = np.zeros((nw, batch))
+        self.peak = np.zeros((nw, batch))
+        self.hist = np.zeros((nw, batch, self.edges.size + 1))
 
     def add(self, fz, acc, travel, vel):
         """Add samples, each (T, n_wheels, batch): total tyre load [N], body acceleration
         [m/s^2], damper travel from static [m], damper velocity [m/s]."""
+        from damperopt.models._compiled import accumulate_ride
+
+        c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        fz = c(fz)
         T = fz.shape[0]
         if T == 0:
             return
         self.n += T
-        fzd = fz - self.static  # sums about the static load keep precision
-        for key, a in (("fz", fzd), ("acc", acc), ("travel", travel), ("vel", vel)):
-            self.s[key] += a.sum(axis=0)
-            self.ss[key] += np.einsum("twb,twb->wb", a, a)
-        self.lift += (fz <= 0.0).sum(axis=0)
-        np.maximum(self.peak, np.abs(travel).max(axis=0), out=self.peak)
-        nbin = self.edges.size + 1
-        idx = np.searchsorted(self.edges, vel, side="right")  # 0..len(edges)
-        idx += nbin * np.arange(self.static.size).reshape(1, *self.static.shape)
-        self.hist += np.bincount(idx.ravel(), minlength=self.hist.size)
+        accumulate_ride(fz, c(acc), c(travel), c(vel), self.static, self.s, self.ss, self.lift, self.peak,
+                        self.hist, self.edges, *uniform_edges(self.edges))
 
     def result(self) -> dict:
         """Arrays of metrics, each (batch, nw); histogram (batch, nw, bins)."""
         n = max(self.n, 1)
-        mean = {k: v / n for k, v in self.s.items()}
-        std = {k: np.sqrt(np.clip(self.ss[k] / n - mean[k] ** 2, 0, None)) for k in self.s}
+        mean = self.s / n
+        std = np.sqrt(np.clip(self.ss / n - mean ** 2, 0, None))
         T = lambda a: np.ascontiguousarray(a.T)  # noqa: E731
-        nw = len(self.wheels)
         return {
-            "fz_rms": T(std["fz"]),
-            "fz_dlc": T(std["fz"] / self.static),
-            "fz_mean": T(self.static + mean["fz"]),
+            "fz_rms": T(std[0]),
+            "fz_dlc": T(std[0] / self.static),
+            "fz_mean": T(self.static + mean[0]),
             "lift_off_fraction": T(self.lift / n),
-            "body_acc_rms": T(std["acc"]),
-            "travel_rms": T(std["travel"]),
+            "body_acc_rms": T(std[1]),
+            "travel_rms": T(std[2]),
             "travel_peak": T(self.peak),
-            "damper_velocity_rms": T(np.sqrt(self.ss["vel"] / n)),
-            "drift": T(mean["travel"]),
-            "damper_velocity_histogram": np.ascontiguousarray(
-                self.hist.reshape(nw, self.batch, -1).transpose(1, 0, 2) / n),
+            "damper_velocity_rms": T(np.sqrt(self.ss[3] / n)),
+            "drift": T(mean[2]),
+            "damper_velocity_histogram": np.ascontiguousarray(self.hist.transpose(1, 0, 2) / n),
             "samples": self.n,
         }
 

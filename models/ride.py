@@ -37,13 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from damperopt.models.integrate import discretise, integrate
 from damperopt.models.linear import LinearModel
 from damperopt.models.metrics import RideAccumulator
 from damperopt.errors import InputError
 
 __all__ = ["RideModel", "state_space", "OUTPUT_KINDS", "residual_function", "check_physical", "G_ACC",
-           "step_rule", "simulate", "RideResult", "DamperTable"]
+           "step_rule", "simulate", "RideResult", "DamperTable", "ride_stepper"]
 
 G_ACC = 9.80665  # [m/s^2] standard gravity
 
@@ -513,10 +512,45 @@ class RideResult:
     traces: dict
 
 
+def ride_stepper(model: RideModel, step: float, table: DamperTable | None, lin=None, extra=None):
+    """The ride model as a :class:`models.core.Stepper` (exact discretisation + corners)."""
+    from damperopt.models.core import Corners, Stepper, sparse_form
+    from damperopt.models.integrate import discretise
+
+    nc, nb, B = model.n_corners, model.n_body, model.batch
+    if lin is None:
+        lin, extra = state_space(model)
+    n = lin.A.shape[-1]
+    disc = discretise(lin.A, lin.B, extra["E"], step)
+    M = sparse_form(np.concatenate([disc.Phi, disc.Gu, disc.Gr], axis=-1))
+    S = extra["S"]
+    Vm = np.zeros((B, nc, n))
+    Vm[:, :, 2 * nc:] = -(S * (1.0 / model.motion_ratio)[:, :, None])  # v_d = -s'/MR
+    finite = np.isfinite(model.bump_stop_gap)
+    T = lambda a: np.ascontiguousarray(np.asarray(a, float).T)  # noqa: E731  (B, nc) -> (nc, B)
+    damper = model.damper
+    if damper is not None:
+        offset = T(np.asarray(damper.force(np.zeros(B * nc)), float).reshape(B, nc))
+        law_index = np.ascontiguousarray((np.arange(B)[:, None] * nc + np.arange(nc)[None, :]).T)
+    else:
+        offset, law_index = np.zeros((nc, B)), None
+    corners = Corners(
+        s_index=np.arange(nc), d_index=nc + np.arange(nc), zu_index=2 * nc + nb + np.arange(nc),
+        velocity=sparse_form(Vm), inv_mr=T(1.0 / model.motion_ratio), c0=T(model.damping), offset=offset,
+        gap=T(np.where(finite, model.bump_stop_gap, 0.0)), kbs=T(np.where(finite, model.bump_stop_rate, 0.0)),
+        fz0=T(model.static_tyre_load), kt=T(model.tyre_rate), ct=T(model.tyre_damping),
+        table=table if damper is not None else None, law_index=law_index)
+    return Stepper(float(step), M, n, nc, corners)
+
+
 def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
              keep_traces: bool = False, trace_every: int = 1, chunk: int = 500,
              tabulate: bool = True) -> RideResult:
     """Time-domain simulation of a batch of ride models over a road input.
+
+    Runs on the compiled stepping core (:mod:`models.core`); the ride metrics are
+    accumulated inside its time loop, so memory does not grow with the duration
+    unless traces are kept.
 
     Parameters
     ----------
@@ -532,7 +566,8 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
         Keep time histories (every ``trace_every`` steps).
     tabulate : bool
         Evaluate the damper law from a :class:`DamperTable` (default; see there
-        for its error) or call the law every step.
+        for its error) or call the law every step (NumPy loop, slow; for laws the
+        table cannot represent closely enough).
 
     Returns
     -------
@@ -541,8 +576,9 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
     Raises
     ------
     InputError
-        Step larger than the stability limit, settle not shorter than the run, or a
-        diverging run.
+        Step larger than the stability limit, settle not shorter than the run.
+    SimulationDiverged
+        A diverging run (an InputError naming the step and one suggested step).
     """
     check_physical(model)
     if not (np.isfinite(step) and step > 0):
@@ -564,15 +600,85 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
     if settle < 0 or k_settle >= steps:
         raise InputError(f"settle = {settle!r}: must be >= 0 and shorter than the run ({steps * step:.3g} s)",
                          field="settle")
+    if model.damper is not None and not tabulate:
+        return _simulate_numpy(model, zr, step, settle, k_settle, keep_traces, trace_every, chunk, rec)
+    from damperopt.models.core import run, sparse_form
+
+    lin, extra = state_space(model)
+    stepper = ride_stepper(model, step, table, lin, extra)
+    u = np.diff(zr, axis=0) / step
+    if u.shape[1] == 1:
+        u = u[:, 0, :]
+    no = len(OUTPUT_KINDS)
+    B, n = model.batch, stepper.n_states
+    W = stepper.width
+    # outputs per corner: tyre load >= 0, body acceleration [C D F] row, travel, damper velocity
+    # (+ corner height s + d for traces)
+    rows = 5 * nc if keep_traces else 4 * nc
+    O = np.zeros((B, rows, W + 3 * nc))
+    CDF = np.concatenate([lin.C, lin.D, extra["F"]], axis=-1)  # (B, p, K)
+    for i in range(nc):
+        O[:, i, stepper.aux("fz", i)] = 1.0
+        O[:, nc + i, :W] = CDF[:, no * i + 3, :]
+        O[:, 2 * nc + i, i] = -1.0 / model.motion_ratio[:, i]
+        O[:, 3 * nc + i, stepper.aux("velocity", i)] = 1.0
+        if keep_traces:
+            O[:, 4 * nc + i, i] = 1.0
+            O[:, 4 * nc + i, nc + i] = 1.0
+    acc = RideAccumulator(model.batch, model.corner_names, model.static_tyre_load)
+    cols = np.arange(4 * nc).reshape(4, nc)
+    traces: dict = {}
+    tr_idx: list = []
+    Gp = np.linalg.pinv(model.geometry)
+
+    def on_chunk(k0, Y):
+        sel = np.arange((-k0) % trace_every, Y.shape[0], trace_every)
+        if not sel.size:
+            return
+        ks = k0 + sel
+        Ys = np.swapaxes(Y[sel], 1, 2)  # (T, B, rows)
+        road = np.broadcast_to(zr[ks], (sel.size, B, nc))
+        bz = Ys[..., 4 * nc:] + road
+        tr_idx.append(ks)
+        parts = {"fz": Ys[..., :nc], "body_acc": Ys[..., nc:2 * nc], "travel": Ys[..., 2 * nc:3 * nc],
+                 "damper_velocity": Ys[..., 3 * nc:4 * nc], "body_z": bz, "zr": road}
+        for key, arr in parts.items():
+            for i, c in enumerate(model.corner_names):
+                traces.setdefault(f"{key}_{c}", []).append(np.array(arr[..., i]))
+        qb = np.einsum("bjc,tbc->tbj", Gp, bz)
+        for jj, name in enumerate(model.body_names):
+            traces.setdefault(name, []).append(qb[..., jj])
+
+    run(stepper, np.zeros((B, n)), u, outputs=sparse_form(O), on_chunk=on_chunk if keep_traces else None,
+        sums=acc, sum_cols=cols, sum_from=k_settle, chunk=chunk, recommended=rec)
+    return _result(model, acc, step, settle, steps, keep_traces, tr_idx, traces)
+
+
+def _result(model, acc, step, settle, steps, keep_traces, tr_idx, traces) -> RideResult:
+    metrics = acc.result()
+    metrics["wheels"] = model.corner_names
+    time = None
+    if keep_traces:
+        time = np.concatenate(tr_idx) * step
+        traces = {k: np.concatenate(v, axis=0) for k, v in traces.items()}
+    return RideResult(model.corner_names, metrics, step, settle, steps * step, time, traces)
+
+
+def _simulate_numpy(model, zr, step, settle, k_settle, keep_traces, trace_every, chunk, rec) -> RideResult:
+    """The NumPy loop over the law's own ``force`` (``tabulate=False``): the residual of
+    :func:`residual_function` through :func:`models.integrate.integrate`."""
+    from damperopt.models.integrate import discretise, integrate
+
+    nc = model.n_corners
+    steps = zr.shape[0] - 1
     lin, extra = state_space(model)
     disc = discretise(lin.A, lin.B, extra["E"], step)
-    residual = residual_function(model, tabulate=tabulate, table=table)
+    residual = residual_function(model, tabulate=False)
     u = np.diff(zr, axis=0) / step
     if u.shape[1] == 1:
         u = u[:, 0, :]
     no = len(OUTPUT_KINDS)
     n = lin.A.shape[-1]
-    # body acceleration at each corner: sparse rows of [C D F] over Z = [x, u, r]
     CDF = np.concatenate([lin.C, lin.D, extra["F"]], axis=-1)  # (B, p, K)
     acc_terms = [[(k, CDF[:, no * i + 3, k].copy()) for k in range(CDF.shape[-1]) if np.any(CDF[:, no * i + 3, k] != 0)]
                  for i in range(nc)]
@@ -611,10 +717,4 @@ def simulate(model: RideModel, road_height, step: float, settle: float = 0.0,
                 traces.setdefault(name, []).append(qb[..., jj])
 
     integrate(disc, np.zeros((model.batch, n)), u, residual, on_chunk, chunk=chunk, suggest_step=rec)
-    metrics = acc.result()
-    metrics["wheels"] = model.corner_names
-    time = None
-    if keep_traces:
-        time = np.concatenate(tr_idx) * step
-        traces = {k: np.concatenate(v, axis=0) for k, v in traces.items()}
-    return RideResult(model.corner_names, metrics, step, settle, steps * step, time, traces)
+    return _result(model, acc, step, settle, steps, keep_traces, tr_idx, traces)

@@ -1,0 +1,393 @@
+"""Compiled time loop of the stepping core (numba), see :mod:`models.core`.
+
+Only loops live here; every matrix and parameter array is built in NumPy by
+:mod:`models.core` and the models. Layout: batch last, ``(rows, batch)``; the batch
+is cut into blocks that run in parallel (``prange``), each block carrying its own
+small work arrays so that the lane loop (over batch members) is innermost and
+contiguous.
+
+Sparse linear forms are given as ``(row, col, val)`` with ``val`` shaped
+``(nnz, 1)`` (shared by the batch) or ``(nnz, batch)`` (per member).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["step_chunk", "accumulate_ride"]
+
+
+@njit(cache=True, inline="always")
+def _searchsorted_right(edges, v):
+    """Number of edges <= v (``np.searchsorted(edges, v, side='right')``; NaN -> len)."""
+    if v != v:
+        return edges.size
+    lo, hi = 0, edges.size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if edges[mid] <= v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, inline="always")
+def _bin(edges, v, e0, inv_de):
+    """``np.searchsorted(edges, v, side='right')``: a guess from uniform spacing
+    (``inv_de`` > 0; 0 = not uniform) corrected against the edges themselves."""
+    ne = edges.size
+    if inv_de <= 0.0 or not abs(v) < math.inf:
+        return _searchsorted_right(edges, v)
+    g = (v - e0) * inv_de + 1.0
+    g = g if g >= 0.0 else 0.0
+    g = g if g <= ne else float(ne)
+    i = int(g)
+    while i > 0 and edges[i - 1] > v:
+        i -= 1
+    while i < ne and edges[i] <= v:
+        i += 1
+    return i
+
+
+@njit(cache=True, inline="always")
+def _acc_lanes(w, b0, L, fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges, e0, inv_de):
+    """Add one sample of wheel ``w`` for members ``b0 .. b0+L-1`` (rows of length >= L)."""
+    st = static[w, b0:b0 + L]
+    s0, s1, s2, s3 = s[0, w, b0:b0 + L], s[1, w, b0:b0 + L], s[2, w, b0:b0 + L], s[3, w, b0:b0 + L]
+    q0, q1, q2, q3 = ss[0, w, b0:b0 + L], ss[1, w, b0:b0 + L], ss[2, w, b0:b0 + L], ss[3, w, b0:b0 + L]
+    lf, pk = lift[w, b0:b0 + L], peak[w, b0:b0 + L]
+    for j in range(L):
+        fzd = fz[j] - st[j]
+        s0[j] += fzd
+        q0[j] += fzd * fzd
+        a = acc[j]
+        s1[j] += a
+        q1[j] += a * a
+        t = travel[j]
+        s2[j] += t
+        q2[j] += t * t
+        v = vel[j]
+        s3[j] += v
+        q3[j] += v * v
+        lf[j] += 1.0 if fz[j] <= 0.0 else 0.0
+        at = abs(t)
+        pk[j] = at if at > pk[j] else pk[j]
+    for j in range(L):
+        hist[w, b0 + j, _bin(edges, vel[j], e0, inv_de)] += 1.0
+
+
+@njit(cache=True, parallel=True)
+def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges, e0, inv_de):
+    """Ride accumulator over arrays (T, nw, B) (:meth:`models.metrics.RideAccumulator.add`):
+    the per-sample rule of the stepping core's loop, :func:`_acc_lanes`."""
+    T, nw, B = fz.shape
+    nblk = max(1, min(B, (B + 63) // 64))
+    for blk in prange(nblk):
+        b0 = (blk * B) // nblk
+        b1 = ((blk + 1) * B) // nblk
+        for t in range(T):
+            for w in range(nw):
+                _acc_lanes(w, b0, b1 - b0, fz[t, w, b0:b1], acc[t, w, b0:b1], travel[t, w, b0:b1],
+                           vel[t, w, b0:b1], static, s, ss, lift, peak, hist, edges, e0, inv_de)
+
+
+@njit(cache=True)
+def _form_block(row, col, val, src, dst, b0, L):
+    """dst[row[e], :] += val[e] * src[col[e], :] over a block's L lanes from member b0.
+
+    Entries are sorted by row (:func:`models.core.sparse_form`); up to four entries of
+    one row are added in one pass over the lanes (fewer loads and stores of ``dst``).
+    Plain 2-D indexing throughout: a slice would cost a reference count per entry."""
+    nnz = row.size
+    shared = val.shape[1] == 1
+    e = 0
+    while e < nnz:
+        r = row[e]
+        g = 1
+        while g < 4 and e + g < nnz and row[e + g] == r:
+            g += 1
+        if g == 3:
+            g = 2
+        c0 = col[e]
+        if g == 4:
+            c1, c2, c3 = col[e + 1], col[e + 2], col[e + 3]
+            if shared:
+                v0, v1, v2, v3 = val[e, 0], val[e + 1, 0], val[e + 2, 0], val[e + 3, 0]
+                for j in range(L):
+                    dst[r, j] += (v0 * src[c0, j] + v1 * src[c1, j]) + (v2 * src[c2, j] + v3 * src[c3, j])
+            else:
+                for j in range(L):
+                    b = b0 + j
+                    dst[r, j] += (val[e, b] * src[c0, j] + val[e + 1, b] * src[c1, j]) \
+                        + (val[e + 2, b] * src[c2, j] + val[e + 3, b] * src[c3, j])
+        elif g == 2:
+            c1 = col[e + 1]
+            if shared:
+                v0, v1 = val[e, 0], val[e + 1, 0]
+                for j in range(L):
+                    dst[r, j] += v0 * src[c0, j] + v1 * src[c1, j]
+            else:
+                for j in range(L):
+                    b = b0 + j
+                    dst[r, j] += val[e, b] * src[c0, j] + val[e + 1, b] * src[c1, j]
+        else:
+            if shared:
+                v0 = val[e, 0]
+                for j in range(L):
+                    dst[r, j] += v0 * src[c0, j]
+            else:
+                for j in range(L):
+                    dst[r, j] += val[e, b0 + j] * src[c0, j]
+        e += g
+
+
+@njit(cache=True, inline="always")
+def _tyre_force(lin, fz0n, mu0, fls, cs, csls, shape, alpha, fz):
+    """Lateral force of :func:`models.tyres.lateral_force` for one wheel (same operation order)."""
+    fzc = fz if fz > 0.0 else 0.0
+    dfz = (fzc - fz0n) / fz0n
+    coef = cs * (1.0 + csls * dfz)
+    coef = coef if coef > 0.0 else 0.0
+    Ca = coef * fzc
+    if lin:
+        return Ca * alpha
+    pf = mu0 * (1.0 + fls * dfz)
+    pf = pf if pf > 0.0 else 0.0
+    D = pf * fzc
+    B = Ca / (shape * D) if D > 0.0 else 0.0
+    return D * math.sin(shape * math.atan(B * alpha))
+
+
+_LG1, _LG2, _LG3 = 6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e-01
+_LG4, _LG5, _LG6 = 2.222219843214978396e-01, 1.818357216161805012e-01, 1.531383769920937332e-01
+_LG7 = 1.479819860511658591e-01
+_LN2_HI, _LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10
+
+
+@njit(cache=True, inline="always")
+def _asinh_lanes(xin, out, ib, fb, L):
+    """``out[j] = asinh(xin[j])`` for j < L, in a loop the compiler vectorises.
+
+    ``asinh(x) = sign(x) log(|x| + sqrt(x^2 + 1))`` with the logarithm of fdlibm
+    (e_log.c: exponent from the bits, ``log(1+f)`` by its degree-14 polynomial in
+    ``s = f / (2 + f)``, error < 1 ulp). Against ``np.arcsinh`` the absolute
+    difference is below 3e-16 for |x| < 1e150 (tested), i.e. 1e-14 of a damper-table
+    interval. ``ib``/``fb``: one scratch array seen as int64 and as float64."""
+    for j in range(L):
+        x = xin[j]
+        ax = abs(x)
+        fb[j] = ax + math.sqrt(ax * ax + 1.0)
+    for j in range(L):
+        bits = ib[j]
+        hx = bits >> 32
+        k = (hx >> 20) - 1023
+        hm = hx & 0x000FFFFF
+        i = (hm + 0x95F64) & 0x100000
+        ib[j] = (bits & 0xFFFFFFFF) | ((hm | (i ^ 0x3FF00000)) << 32)
+        out[j] = float(k + (i >> 20))
+    for j in range(L):
+        f = fb[j] - 1.0
+        dk = out[j]
+        sv = f / (2.0 + f)
+        z = sv * sv
+        w = z * z
+        t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
+        t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+        R = t2 + t1
+        hfsq = 0.5 * f * f
+        r = dk * _LN2_HI - ((hfsq - (sv * (hfsq + R) + dk * _LN2_LO)) - f)
+        out[j] = r if xin[j] >= 0.0 else -r
+
+
+@njit(cache=True, fastmath={"contract"})
+def _block(b0, b1, x, U, k0, T, n_blocks,
+               Mr, Mc, Mv, Md, dense_m,
+               Vr, Vc, Vv, Ar, Ac, Av,
+               sidx, didx, zuidx,
+               inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
+               has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
+               acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
+               limit):
+    """One block (members b0..b1-1) of :func:`step_chunk`; 1 if it diverged."""
+    n, B = x.shape
+    m = U.shape[1]
+    shared_u = U.shape[2] == 1
+    nc = sidx.size
+    q = 3 * nc if has_tyre else 2 * nc
+    K = n + m + q
+    p = Oconst.shape[0]
+    shared_c = Oconst.shape[1] == 1
+    nw = acc_cols.shape[1]
+    hi = float(npts - 2)
+    scale = (npts - 1) / (2.0 * umax)
+    L = b1 - b0
+    if L == 0:
+        return 0
+    ze = np.empty((K + 3 * nc, L))  # [x, u, r, v, fz >= 0, alpha]
+    xn = np.empty((n, L))
+    va = np.empty((2 * nc, L))
+    y = np.empty((p, L))
+    xa = np.empty(L)
+    fd = np.empty(L)
+    rs = np.empty(L)
+    rt = np.empty(L)
+    fzp = np.empty(L)
+    ua = np.empty(L)
+    ib = np.empty(L, np.int64)
+    fb = ib.view(np.float64)
+    for i in range(n):
+        for j in range(L):
+            ze[i, j] = x[i, b0 + j]
+    for t in range(T):
+        k = k0 + t
+        for i in range(m):
+            if shared_u:
+                uv = U[k, i, 0]
+                for j in range(L):
+                    ze[n + i, j] = uv
+            else:
+                for j in range(L):
+                    ze[n + i, j] = U[k, i, b0 + j]
+        # damper velocities and slip angles, linear in the state
+        va[:, :] = 0.0
+        _form_block(Vr, Vc, Vv, ze, va, b0, L)
+        if has_tyre:
+            _form_block(Ar, Ac, Av, ze, va[nc:], b0, L)
+        for i in range(nc):
+            si, di, zi = sidx[i], didx[i], zuidx[i]
+            ir = n + m + i
+            if has_damper:
+                for j in range(L):
+                    v = va[i, j]
+                    vt = v
+                    if sanitise:
+                        vt = v if abs(v) < math.inf else 0.0
+                    xa[j] = vt * inv_vs
+                _asinh_lanes(xa, ua, ib, fb, L)
+                for j in range(L):
+                    b = b0 + j
+                    fi = (ua[j] + umax) * scale
+                    fc = fi if fi >= 0.0 else 0.0
+                    fc = fc if fc <= hi else hi
+                    i0 = int(fc)
+                    w = fi - i0
+                    jj = law_idx[i, b] * npts + i0
+                    f0 = tab[jj]
+                    fd[j] = (f0 + w * (tab[jj + 1] - f0)) - offset[i, b] - c0[i, b] * va[i, j]
+            else:
+                for j in range(L):
+                    fd[j] = 0.0
+            # reads of ze and writes to separate work arrays: the loop vectorises
+            for j in range(L):
+                b = b0 + j
+                bs = -ze[si, j] * inv_mr[i, b] - gap[i, b]
+                f = fd[j] + kbs[i, b] * (bs if bs > 0.0 else 0.0)
+                rs[j] = f * inv_mr[i, b]
+                fz = fz0[i, b] - kt[i, b] * ze[di, j] - ct[i, b] * (ze[zi, j] - ze[n + i, j])
+                rt[j] = -fz if fz < 0.0 else 0.0
+                fzp[j] = fz if fz > 0.0 else 0.0
+            for j in range(L):
+                ze[ir, j] = rs[j]
+                ze[ir + nc, j] = rt[j]
+                ze[K + i, j] = va[i, j]
+                ze[K + nc + i, j] = fzp[j]
+            if has_tyre:
+                for j in range(L):
+                    b = b0 + j
+                    al = va[nc + i, j]
+                    fd[j] = _tyre_force(ty_lin[i, b], ty_fz0[i, b], ty_mu[i, b], ty_fls[i, b], ty_cs[i, b],
+                                        ty_csls[i, b], ty_shape[i, b], al, fzp[j]) - C0[i, b] * al
+                for j in range(L):
+                    ze[K + 2 * nc + i, j] = va[nc + i, j]
+                    ze[ir + 2 * nc, j] = fd[j]
+        # outputs at the start of the step
+        if keep_y or (acc_on and k >= acc_from):
+            if dense_o:
+                np.dot(Od, ze, y)
+                for o in range(p):
+                    if shared_c:
+                        c = Oconst[o, 0]
+                        for j in range(L):
+                            y[o, j] += c
+                    else:
+                        for j in range(L):
+                            y[o, j] += Oconst[o, b0 + j]
+            else:
+                for o in range(p):
+                    if shared_c:
+                        c = Oconst[o, 0]
+                        for j in range(L):
+                            y[o, j] = c
+                    else:
+                        for j in range(L):
+                            y[o, j] = Oconst[o, b0 + j]
+                _form_block(Or, Oc, Ov, ze, y, b0, L)
+            if keep_y:
+                for o in range(p):
+                    for j in range(L):
+                        Y[t, o, b0 + j] = y[o, j]
+            if acc_on and k >= acc_from:
+                for w in range(nw):
+                    _acc_lanes(w, b0, L, y[acc_cols[0, w]], y[acc_cols[1, w]], y[acc_cols[2, w]],
+                               y[acc_cols[3, w]], static, s, ss, lift, peak, hist, edges, e0, inv_de)
+        # the step
+        if dense_m:
+            np.dot(Md, ze[:K], xn)
+        else:
+            xn[:, :] = 0.0
+            _form_block(Mr, Mc, Mv, ze, xn, b0, L)
+        for i in range(n):
+            for j in range(L):
+                ze[i, j] = xn[i, j]
+    bad = 0
+    for i in range(n):
+        for j in range(L):
+            x[i, b0 + j] = ze[i, j]
+            if not abs(ze[i, j]) <= limit:
+                bad = 1
+    return bad
+
+
+@njit(cache=True, parallel=True)
+def step_chunk(x, U, k0, T, n_blocks,
+               Mr, Mc, Mv, Md, dense_m,
+               Vr, Vc, Vv, Ar, Ac, Av,
+               sidx, didx, zuidx,
+               inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
+               has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
+               acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
+               limit, status):
+    """Advance the batch state ``x`` (n, B) by ``T`` steps from step ``k0``.
+
+    Per step and member: ``z = [x, u, r]`` with the residual forces ``r`` (q) of the
+    ``nc`` corners (damper law through its table minus the reference and the law at
+    rest, bump stop, tyre lift-off; optionally the tyre lateral force minus its
+    linear reference), the outputs ``y = Oconst + O [z, aux]`` (aux = damper velocity,
+    tyre load >= 0, slip angle per corner), then ``x <- M z``.
+
+    Parameters (arrays batch last; see :mod:`models.core` for their meaning)
+    ----------
+    Md, dense_m ; Od, dense_o
+        The step matrix and the output map as dense shared matrices, used (through
+        BLAS, one small matrix product per block and step) instead of their sparse
+        forms when the flag is set.
+    U : (steps, m, 1 or B)
+    keep_y : bool
+        Write the outputs to ``Y`` (T, p, B).
+    acc_on : bool
+        Feed the ride accumulator from output columns ``acc_cols`` (4, nw): tyre load,
+        body acceleration, travel, damper velocity, for steps >= ``acc_from``.
+    status : (n_blocks,) int64
+        Set to 1 for a block whose state is non-finite or beyond ``limit`` at the end.
+    """
+    B = x.shape[1]
+    for blk in prange(n_blocks):
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
