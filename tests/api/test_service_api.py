@@ -1,4 +1,4 @@
-"""The HTTP API through TestClient: every route, status, header and error of spec/interfaces.md.
+"""The HTTP API through TestClient: every route, status, header and error of docs/service.md.
 
 No worker runs here; a finished job is made by driving the store as a worker would.
 """
@@ -208,6 +208,10 @@ def test_health_and_openapi(app_env):
     post = spec["paths"]["/v1/jobs"]["post"]
     assert post["requestBody"]["content"]["application/json"]["schema"] == {"$ref": "#/components/schemas/JobCreate"}
     assert {"202", "413", "422"} <= set(post["responses"])
+    # the result route answers the optimiser's JobResult (docs/result.schema.json)
+    ok = spec["paths"]["/v1/jobs/{job_id}/result"]["get"]["responses"]["200"]
+    assert ok["content"]["application/json"]["schema"] == {"$ref": "#/components/schemas/JobResult"}
+    assert {"spec_hash", "windows", "revalving"} <= set(comps["JobResult"]["properties"])
 
 
 def test_analyse_route_matches_the_cli(app_env, capsys):

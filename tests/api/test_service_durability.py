@@ -1,4 +1,4 @@
-"""Durability promises of spec/interfaces.md, through real servers and workers in subprocesses.
+"""Durability promises of docs/service.md, through real servers and workers in subprocesses.
 
 Each test runs ``damperopt serve`` / ``damperopt worker`` on 127.0.0.1 with a free port,
 a SQLite store in a temporary folder, a 2 s lease, and real quarter-car jobs through
@@ -16,6 +16,7 @@ import httpx
 import pytest
 
 from damperopt.api.service.store import JobStatus, JobStore
+from damperopt.optimizer.result import JobResult
 
 pytestmark = pytest.mark.slow
 
@@ -73,6 +74,7 @@ def test_accepted_job_survives_kill9_of_the_server(service, helpers, job_doc):
         assert done["attempt"] == 1 and done["progress"]["done"] == done["progress"]["total"]
         result = c.get(f"/v1/jobs/{jid}/result").json()
         assert result["spec_hash"] == done["spec_hash"] and result["name"] == "qc-small"
+        JobResult.model_validate(result)  # the route's documented response model
         assert set(c.get(f"/v1/jobs/{jid}/windows").json()) == {"front", "rear"}
         art = result["artifacts"][0]
         assert c.get(f"/v1/jobs/{jid}/artifacts/{art}").content[:4] == b"\x89PNG"

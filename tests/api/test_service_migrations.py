@@ -140,7 +140,7 @@ def test_concurrent_first_starts_migrate_once_sqlite(tmp_path):
     eng.dispose()
 
 
-def test_upgrade_refuses_nothing_it_does_not_know(tmp_path):
+def test_a_partial_store_is_not_taken_for_a_legacy_one(tmp_path):
     # a half-made store (only some tables) is not mistaken for a pre-migration one
     url = f"sqlite:///{tmp_path / 'odd.db'}"
     eng = sa.create_engine(url)

@@ -31,5 +31,5 @@ schema = schemathesis.openapi.from_asgi(
           suppress_health_check=list(HealthCheck))
 def test_api_conforms_to_its_openapi(case):
     # A job or vehicle can be valid JSON-schema-wise and still be refused with 422 by the
-    # physical checks (spec/jobs.md, spec/vehicle.md): that check alone is left out.
+    # physical checks of the job and vehicle parsers: that check alone is left out.
     case.call_and_validate(excluded_checks=[positive_data_acceptance])
