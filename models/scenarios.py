@@ -111,7 +111,11 @@ def run_scenario(vehicle, scenario, model: str = "quarter", corner: str = "front
         zr = z[0][:, None]
     else:
         rm = half_car_from_vehicle(vehicle, speed=sc.speed)
-        wb = float(vehicle.wheelbase)
+        wbs = {float(v.wheelbase) for v in (vehicle if isinstance(vehicle, (list, tuple)) else [vehicle])}
+        if len(wbs) != 1:
+            raise InputError(f"wheelbase = {sorted(wbs)}: a batch of vehicles on one road must share one wheelbase",
+                             field="wheelbase")
+        wb = wbs.pop()
         t, z = _wheel_heights(sc, wb, base_dir)
         zr = np.stack([z[0], z[2]], axis=-1)
     is_bump = sc.kind == "bump"
