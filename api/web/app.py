@@ -20,7 +20,7 @@ from damperopt.api.service.runner import JobRunner, default_runner
 from damperopt.api.service.settings import Settings, load_settings
 from damperopt.api.service.store import JobStore, TransitionError
 from damperopt.api.web.deps import require_token
-from damperopt.api.web.routes import analyse, health, jobs
+from damperopt.api.web.routes import analyse, health, jobs, logs
 from damperopt.api.web.schemas import AnalyseRequest, ErrorOut, job_create_schema
 from damperopt.errors import InputError
 
@@ -91,6 +91,7 @@ def create_app(settings: Settings | None = None, store: JobStore | None = None,
         errors[401] = {"model": ErrorOut, "description": "missing or wrong bearer token"}
     app.include_router(jobs.router, dependencies=auth, responses=errors)
     app.include_router(analyse.router, dependencies=auth, responses=errors)
+    app.include_router(logs.router, dependencies=auth, responses=errors)
     app.include_router(health.router)
 
     def openapi():

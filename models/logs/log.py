@@ -218,7 +218,12 @@ def _build(raw: RawLog, cmap: ChannelMap, gap_factor: float) -> Log:
     regular = d[(d >= 0.5 * med) & (d <= 1.5 * med)]
     dt = float(np.mean(regular))  # the mean regular step: robust to jitter, dropped samples and gaps
     rate = _nominal_rate(dt)
-    n = int(np.floor((t[-1] - t[0]) * rate + 1e-9)) + 1
+    span = float(t[-1] - t[0])
+    if span * rate > 20 * t.size + 100:
+        raise InputError(
+            f"time: {t.size} time stamps span {span:.6g} s, but the regular step {dt:.6g} s ({rate:g} Hz) would make "
+            f"{span * rate:.3g} samples: the log is mostly gaps; export one continuous run", field="time")
+    n = int(np.floor(span * rate + 1e-9)) + 1
     grid = t[0] + np.arange(n) / rate
     report.update(rows=int(t.size), rate_hz=rate, start_s=float(t[0]),
                   jitter=float(np.std(d) / dt), largest_step_s=float(d.max()))
