@@ -245,7 +245,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     if outputs is None:
         outputs = Form(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 1)), 0)
     p = outputs.rows
-    const = np.zeros((p, 1)) if const is None else _c(np.asarray(const, float).reshape(p, -1))
+    const = np.zeros((p, 1)) if (const is None or p == 0) else _c(np.asarray(const, float).reshape(p, -1))
     keep_y = on_chunk is not None and p > 0
     T_chunk = int(chunk)
     if keep_y:
