@@ -30,6 +30,8 @@ CASES = [
     ("time going back", "Time [s],Damper FL [mm]\n0,1\n0.01,2\n0.005,3\n", None, r"^time: goes back"),
     ("one sample", "Time [s],Damper FL [mm]\n0,1\n", None, r"^time: the log has 1 time stamp"),
     ("empty file", "", None, r"the file is empty"),
+    ("time base mostly gaps", "Time [s],Damper FL [mm]\n0,1\n0.001,2\n0.002,3\n1000,4\n", None,
+     r"^time: 4 time stamps span 1000 s.*mostly gaps"),
     ("unknown channel in the map", "Time [s],Damper FL [mm]\n0,1\n0.01,2\n", "channels:\n  damper_X: a\n",
      r"^map\.channels: .*unknown channel\(s\) damper_X"),
 ]
