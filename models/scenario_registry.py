@@ -240,8 +240,11 @@ def entry(kind: Any, model: str, where: str = "scenario") -> ScenarioKind:
         The kind is unknown, or not run by that model (naming the models that run it).
     """
     fam = family_of(model)
-    if (kind, fam) in KINDS:
+    if isinstance(kind, str) and (kind, fam) in KINDS:
         return KINDS[(kind, fam)]
+    if not isinstance(kind, str):  # e.g. a JSON object over HTTP: unhashable, never a kind
+        raise InputError(f"{where}.kind = {kind!r}: must be one of {', '.join(kinds_for(model))}",
+                         field=f"{where}.kind")
     if kind in SPECS:
         other = [m for m, f in FAMILIES.items() if (kind, f) in KINDS]
         if fam == "ride":
