@@ -53,6 +53,7 @@ import numpy as np
 from damperopt.models.tir import TyreProperties
 
 __all__ = ["fx0", "fy0", "forces", "slip_stiffness", "cornering_stiffness", "camber_stiffness", "show_document",
+           "pack_lateral", "lateral_packed", "lateral_packed_stiffness", "PACK_LATERAL",
            "peak_mu", "relaxation_lengths", "DEFAULT_RELAXATION_LENGTH", "EPS"]
 
 #: The small numbers that keep B = K/(C D) finite at Fz = 0 (as MFeval's epsilon).
@@ -442,3 +443,81 @@ def show_document(tyre: TyreProperties, load: float | None = None, camber_deg: f
         "unknown_keys": list(tyre.unknown),
         "loads": loads,
     }
+
+
+# ---------------------------------------------------------------- packed pure lateral force (compiled loops)
+#: Layout of :func:`pack_lateral`: the pure lateral force at zero camber and zero longitudinal
+#: slip, reduced to 16 numbers per wheel, for the compiled time loop of the vehicle models.
+PACK_LATERAL = ("model", "side", "fz0", "kya_a", "pky4", "kya_q", "shy1", "shy2", "svy1", "svy2",
+                "mu1", "mu2", "ey1", "ey2", "ey3", "cy")
+
+
+def pack_lateral(tyre: TyreProperties, side: float = 1.0, pressure=None) -> np.ndarray:
+    """Coefficients of :func:`lateral_packed` for one wheel (16 numbers, :data:`PACK_LATERAL`).
+
+    Parameters
+    ----------
+    tyre : TyreProperties
+    side : float
+        +1 for a wheel on the side the file was measured on (TYRESIDE; 'Left' when the file
+        does not say), -1 for the other side (the characteristic is mirrored:
+        ``Fy(alpha) -> -Fy(-alpha)``, as MF-Tyre does for a tyre mounted on the other side).
+    pressure : float, optional
+        Inflation pressure [Pa] (MF 6.1; default INFLPRES).
+
+    Notes
+    -----
+    At gamma = 0 and kappa = 0 both versions reduce to
+    ``Kya = A sin(P4 atan(Fz / Q))``, ``SHy = h1 + h2 dfz``, ``SVy = Fz (v1 + v2 dfz)``,
+    ``mu_y = m1 + m2 dfz``, ``Ey = (e1 + e2 dfz)(1 - e3 sgn(alpha_y)) <= 1``, ``Cy``, with
+    MF 5.2's ``P4 = 2`` and no pressure terms (tested equal to :func:`fy0`).
+    """
+    p = _coef(tyre)
+    fz0 = p["FNOMIN"] * p["LFZO"]
+    if _is61(tyre):
+        dpi = (p["INFLPRES"] if pressure is None else float(pressure)) - p["NOMPRES"]
+        dpi = dpi / p["NOMPRES"] if p["NOMPRES"] > 0 else 0.0
+        a = p["PKY1"] * fz0 * (1 + p["PPY1"] * dpi) * p["LKY"]
+        p4, q = p["PKY4"], p["PKY2"] * (1 + p["PPY2"] * dpi) * fz0
+        pmu = 1 + p["PPY3"] * dpi + p["PPY4"] * dpi ** 2
+        code = 2.0
+    else:
+        a, p4, q, pmu, code = p["PKY1"] * fz0 * p["LKY"], 2.0, p["PKY2"] * fz0, 1.0, 1.0
+    lv = p["LVY"] * _lmu_prime(p["LMUY"])
+    return np.array([code, float(side), fz0, a, p4, q, p["PHY1"] * p["LHY"], p["PHY2"] * p["LHY"],
+                     p["PVY1"] * lv, p["PVY2"] * lv, p["PDY1"] * pmu * p["LMUY"], p["PDY2"] * pmu * p["LMUY"],
+                     p["PEY1"] * p["LEY"], p["PEY2"] * p["LEY"], p["PEY3"], p["PCY1"] * p["LCY"]])
+
+
+def lateral_packed(c, alpha, fz):
+    """Lateral force [N] in the *vehicle* convention from :func:`pack_lateral` coefficients.
+
+    ``alpha`` [rad] positive gives a positive (leftward) force for a fit with negative
+    cornering stiffness, as :mod:`models.tyres` (``alpha = delta - (v + x r)/u``): the ISO-W
+    slip angle of the file is ``-alpha``; with ``s`` = ``side``, ``Fy = s Fy0_file(-s alpha)``.
+    Plain NumPy operations, so that the compiled loop (numba) runs this same function on
+    scalars; ``c`` is (..., 16) and broadcasts with ``alpha`` and ``fz``.
+    """
+    s = c[..., 1]
+    fz0 = c[..., 2]
+    fzc = np.maximum(fz, 0.0)
+    dfz = (fzc - fz0) / fz0
+    kya = c[..., 3] * np.sin(c[..., 4] * np.arctan(fzc / c[..., 5]))
+    ay = -s * alpha + c[..., 6] + c[..., 7] * dfz
+    svy = fzc * (c[..., 8] + c[..., 9] * dfz)
+    dy = (c[..., 10] + c[..., 11] * dfz) * fzc
+    ey = np.minimum((c[..., 12] + c[..., 13] * dfz) * (1.0 - c[..., 14] * np.sign(ay)), 1.0)
+    cd = c[..., 15] * dy
+    by = kya / (cd + EPS * np.where(cd >= 0.0, 1.0, -1.0))
+    bx = by * ay
+    return s * (dy * np.sin(c[..., 15] * np.arctan(bx - ey * (bx - np.arctan(bx)))) + svy)
+
+
+def lateral_packed_stiffness(c, fz):
+    """``dFy/dalpha`` at alpha = 0 in the vehicle convention [N/rad] (``-Kya``, positive for usual fits).
+
+    The slope of the curve at its own origin (alpha_y = 0), i.e. the cornering stiffness the
+    linear bicycle model uses; the MF curve at alpha = 0 differs from it by the shifts SHy, SVy.
+    """
+    fzc = np.maximum(np.asarray(fz, float), 0.0)
+    return -c[..., 3] * np.sin(c[..., 4] * np.arctan(fzc / c[..., 5]))

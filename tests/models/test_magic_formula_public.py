@@ -116,3 +116,26 @@ def test_public_fittyp5_file_with_tables_and_a_vendor_section():
     fx, fyc = mf.forces(t, fz, 0.08, -0.1)
     assert float(fyc) == pytest.approx(float(mf.fy0(t, fz, 0.08)), rel=1e-12)
     assert abs(float(fx)) < abs(float(mf.fx0(t, fz, -0.1)))
+
+
+@pytest.mark.parametrize("path", [VW, FSAE61, DATA / "public" / "mfeval_MagicFormula61_excerpt.tir",
+                                  DATA / "damperopt_fsae_13in_mf52.tir"])
+def test_packed_lateral_force_is_fy0_in_vehicle_axes(path):
+    """The 16-number form for compiled loops equals fy0 at gamma = kappa = 0, mirrored by side."""
+    from numba import njit
+
+    t = read_tir(path)
+    a = np.linspace(-0.3, 0.3, 61)
+    fz = np.linspace(0.0, 2.5 * t.nominal_load, 7)[:, None]
+    compiled = njit(mf.lateral_packed)
+    for side in (1.0, -1.0):
+        c = mf.pack_lateral(t, side)
+        expected = side * mf.fy0(t, fz, -side * a)  # vehicle alpha = -ISO-W alpha; other side mirrored
+        np.testing.assert_allclose(mf.lateral_packed(c, a, fz), expected, rtol=1e-12, atol=1e-8)
+        assert compiled(c, 0.05, float(t.nominal_load)) == pytest.approx(
+            float(side * mf.fy0(t, t.nominal_load, -side * 0.05)), rel=1e-12)
+        np.testing.assert_allclose(mf.lateral_packed_stiffness(c, fz[:, 0]),
+                                   -mf.cornering_stiffness(t, fz[:, 0]), rtol=1e-12)
+    # usual fits: a positive vehicle slip angle gives a positive (leftward) force on both sides
+    for side in (1.0, -1.0):
+        assert float(mf.lateral_packed(mf.pack_lateral(t, side), 0.1, t.nominal_load)) > 0
