@@ -68,7 +68,9 @@ def _peaks_csv(tmp_path, text):
 
 
 @pytest.mark.parametrize("argv_tail, content, message", [
-    (["damper", "fit", "{csv}", "--model", "table"], "speed,force\n0.1,100\n", "missing columns: need velocity_m_s,force_N"),
+    # speed,force are accepted aliases now; a file with neither velocity nor force columns is refused
+    (["damper", "fit", "{csv}", "--model", "table"], "time,temperature\n0,20\n1,21\n",
+     "missing columns: need velocity_m_s,force_N"),
     (["damper", "show", str(VEHICLE), "--set", "front.damper.cc=1"], None, "unknown path 'front.damper.cc'"),
     (["damper", "show", str(VEHICLE), "--set", "front.damper.e_d=1.5"], None, "front.damper.e_d = 1.5"),
 ])
