@@ -102,3 +102,44 @@ def test_nightly_resumes_after_kill(tmp_path, job_doc):
 def test_nightly_bad_folder_exits_2(tmp_path):
     r = _nightly(tmp_path / "nope", tmp_path / "results")
     assert r.returncode == 2 and "JOBS_DIR" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_run_nightly_in_process_with_a_stand_in_runner(tmp_path, monkeypatch):
+    """The service function itself, on the stand-in runner: statuses, strict result.json, progress, report."""
+    import contextlib
+
+    from damperopt.api.service.nightly import run_nightly
+    from damperopt.api.service.runner import load_runner
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parent))
+    runner = load_runner("standin_jobs:RUNNER")
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    for name, doc in {"a.json": {"name": "ok-1", "seconds": 0.01}, "b.yaml": {"name": "nan-1", "mode": "nan",
+                                                                                "seconds": 0.01},
+                      "c.json": {"name": "err-1", "mode": "error", "seconds": 0.01}, "d.json": {"mode": "ok"},
+                      "e.json": {"name": "Bad Name"}}.items():
+        (jobs / name).write_text(json.dumps(doc) if name.endswith(".json") else yaml.safe_dump(doc))
+    calls, lines = [], []
+
+    @contextlib.contextmanager
+    def progress(label, total):
+        calls.append((label, total))
+        yield lambda done, tot, msg="": calls.append((label, done, tot))
+
+    index = run_nightly(jobs, tmp_path / "results", runner, date=DATE, progress=progress, report=lines.append)
+    st = {e["file"]: e["status"] for e in index["jobs"]}
+    assert st == {"a.json": "succeeded", "b.yaml": "succeeded", "c.json": "failed", "d.json": "invalid",
+                  "e.json": "invalid"}
+    assert index["summary"] == {"succeeded": 2, "skipped": 0, "failed": 1, "invalid": 2}
+    day = tmp_path / "results" / DATE
+    doc = json.loads((day / "nan-1" / "result.json").read_text(),
+                     parse_constant=lambda c: pytest.fail(f"{c} in result.json"))
+    assert doc["objective"] is None and doc["windows"]["front"]["c"] == [1.0, None]
+    assert ("ok-1", 4) in calls and ("ok-1", 3, 4) in calls
+    assert any("err-1: failed: RuntimeError: the model diverged" in x for x in lines)
+    assert "name: required field is missing" in next(e for e in index["jobs"] if e["file"] == "d.json")["error"]
+    assert json.loads((day / "index.json").read_text())["summary"] == index["summary"]
+    again = run_nightly(jobs, tmp_path / "results", runner, date="2026-01-16")
+    assert {e["file"]: e["status"] for e in again["jobs"] if e["status"] == "skipped"} == {
+        "a.json": "skipped", "b.yaml": "skipped"}
