@@ -305,3 +305,20 @@ class Supervisor:
                 shutil.rmtree(other, ignore_errors=True)
             elif other.name.startswith(".spec-attempt-"):
                 other.unlink(missing_ok=True)
+
+
+def run_worker(settings: Settings, runner: JobRunner | None = None) -> None:
+    """``damperopt worker``: a supervisor of ``settings.workers`` slots on the shared store, until SIGINT/SIGTERM.
+
+    Raises
+    ------
+    InputError
+        If ``settings.workers`` is below 1.
+    """
+    if settings.workers < 1:
+        raise InputError(f"--workers = {settings.workers}: a worker needs at least 1 slot", field="--workers")
+    store = JobStore(settings.database)
+    try:
+        Supervisor(store, settings, runner=runner).run_forever()
+    finally:
+        store.dispose()

@@ -22,26 +22,10 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import uvicorn
-
-    from damperopt.api.service.runner import default_runner
     from damperopt.api.service.settings import load_settings
-    from damperopt.api.service.store import JobStore
-    from damperopt.api.service.worker import Supervisor
-    from damperopt.api.web.app import create_app
+    from damperopt.api.web.server import serve
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)
-    runner = default_runner()
-    store = JobStore(settings.database)
-    app = create_app(settings, store, runner)
-    supervisor = Supervisor(store, settings, runner=runner).start() if settings.workers > 0 else None
-    server = uvicorn.Server(uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level,
-                                           access_log=args.log_level == "debug", timeout_graceful_shutdown=10))
-    try:
-        server.run()
-    finally:
-        if supervisor is not None:
-            supervisor.stop()
-        store.dispose()
+    serve(load_settings(database_url=args.database, workers=args.workers, results_dir=args.results),
+          host=args.host, port=args.port, log_level=args.log_level)
     return 0

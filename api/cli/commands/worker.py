@@ -21,17 +21,8 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from damperopt.api.service.settings import load_settings
-    from damperopt.api.service.store import JobStore
-    from damperopt.api.service.worker import Supervisor
-    from damperopt.errors import InputError
+    from damperopt.api.service.worker import run_worker
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    settings = load_settings(database_url=args.database, workers=args.workers, results_dir=args.results)
-    if settings.workers < 1:
-        raise InputError(f"--workers = {settings.workers}: a worker needs at least 1 slot", field="--workers")
-    store = JobStore(settings.database)
-    try:
-        Supervisor(store, settings).run_forever()
-    finally:
-        store.dispose()
+    run_worker(load_settings(database_url=args.database, workers=args.workers, results_dir=args.results))
     return 0
