@@ -42,8 +42,7 @@ from damperopt.models.scenarios import StraightLine
 from damperopt.models.tyres import TyreLateral
 from damperopt.spec import Spec
 
-__all__ = ["Skidpad", "StepSteer", "RampSteer", "PulseSteer", "SineSweep", "FullStraightLine",
-           "HANDLING_KINDS", "parse_handling_scenario", "run_full_car_scenario", "steady_state_cornering",
+__all__ = ["Skidpad", "StepSteer", "RampSteer", "PulseSteer", "SineSweep", "parse_handling_scenario", "run_full_car_scenario", "steady_state_cornering",
            "SKIDPAD_FEEDBACK", "skidpad", "step_steer", "straight_line", "steer_input"]
 
 #: Path-holding feedback of the skidpad: closed-loop natural frequency [rad/s] and damping ratio [-]
@@ -58,9 +57,8 @@ class _Handling(Spec):
     road: dict | None = None
 
 
-#: The straight line is the ride models' spec; on the full car the rear track is delayed by
-#: wheelbase / speed and the step is at most 0.01 s (the registry's full-car limit).
-FullStraightLine = StraightLine
+# The straight line is the ride models' spec (models.scenarios.StraightLine); on the full car
+# the rear track is delayed by wheelbase / speed and the step is at most 0.01 s (the registry's limit).
 
 
 class Skidpad(_Handling):
@@ -109,11 +107,6 @@ class SineSweep(_Steer):
     f_start: float = Field(0.2, gt=0)
     f_end: float = Field(2.0, gt=0)
     duration: float = Field(20.0, gt=0)
-
-
-#: Kind -> spec class of the full car (the registry holds every kind).
-HANDLING_KINDS: dict = {"straight_line": FullStraightLine, "skidpad": Skidpad, "step_steer": StepSteer,
-                        "ramp_steer": RampSteer, "pulse_steer": PulseSteer, "sine_sweep": SineSweep}
 
 
 def parse_handling_scenario(data: Any, where: str = "scenario"):
@@ -301,7 +294,7 @@ def _road_velocity(spec_road, speed, t, wheelbase, path=None, tracks=(None, None
 
 # --- runners ---------------------------------------------------------------------------------
 
-def straight_line(vehicles, spec: FullStraightLine) -> list:
+def straight_line(vehicles, spec: StraightLine) -> list:
     """Ride metrics of the full car on a straight two-track road (rear delayed)."""
     vs = _vehicles(vehicles)
     from damperopt.roads.profile import generate, parse_road

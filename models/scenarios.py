@@ -18,7 +18,7 @@ from pydantic import Field
 from damperopt.errors import InputError
 from damperopt.spec import Spec, parse
 
-__all__ = ["StraightLine", "BumpScenario", "SCENARIO_KINDS", "parse_scenario", "run_scenario", "RIDE_MODELS"]
+__all__ = ["StraightLine", "BumpScenario", "parse_scenario", "run_scenario", "RIDE_MODELS"]
 
 RIDE_MODELS = ("quarter", "half")
 
@@ -42,10 +42,6 @@ class BumpScenario(_Ride):
 
     kind: Literal["bump"]
     tolerance: float = Field(0.02, gt=0, lt=1, description="[-] settling band")
-
-
-#: Scenario kind -> spec class of the ride models (the registry holds every kind).
-SCENARIO_KINDS: dict = {"straight_line": StraightLine, "bump": BumpScenario}
 
 
 def parse_scenario(data: Any, where: str = "scenario"):
