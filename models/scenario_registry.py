@@ -19,7 +19,7 @@ model, :func:`run` runs it, :class:`ScenarioRun` is the one result shape.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 from typing import Any, Callable, Mapping, Sequence
 
@@ -124,8 +124,6 @@ class ScenarioKind:
         optimisation metric and is for ``damperopt simulate`` only.
     max_step : float, optional
         The family's largest time step [s], when below the spec's own limit.
-    outcomes : tuple of str
-        The typed outcomes its run reports (``slid``, ``step_steer``).
     """
 
     kind: str
@@ -136,7 +134,6 @@ class ScenarioKind:
     metrics: tuple[str, ...] = RIDE_METRICS + (HISTOGRAM,)
     roles: tuple[str, ...] = ("objective", "constraint")
     max_step: float | None = None
-    outcomes: tuple[str, ...] = field(default=())
 
 
 # --- runners ---------------------------------------------------------------------------------
@@ -198,10 +195,9 @@ def _entries() -> dict[tuple[str, str], ScenarioKind]:
         ScenarioKind("bump", "ride", BumpScenario, _run_ride),
         ScenarioKind("straight_line", "full", StraightLine, _run_full, max_step=full_step,
                      simulate=lambda vehicles, spec, keep_traces=False: H.straight_line(vehicles, spec)),
-        ScenarioKind("skidpad", "full", H.Skidpad, _run_full, outcomes=("slid",),
+        ScenarioKind("skidpad", "full", H.Skidpad, _run_full,
                      simulate=lambda vehicles, spec, keep_traces=False: H.skidpad(vehicles, spec)),
-        ScenarioKind("step_steer", "full", H.StepSteer, _run_full, simulate=steer, roles=("constraint",),
-                     outcomes=("step_steer",)),
+        ScenarioKind("step_steer", "full", H.StepSteer, _run_full, simulate=steer, roles=("constraint",)),
         ScenarioKind("ramp_steer", "full", H.RampSteer, _run_full, simulate=steer, roles=()),
         ScenarioKind("pulse_steer", "full", H.PulseSteer, _run_full, simulate=steer, roles=()),
         ScenarioKind("sine_sweep", "full", H.SineSweep, _run_full, simulate=steer, roles=()),
