@@ -1,21 +1,27 @@
-"""Quarter-car throughput: batched exact-discretisation integrator vs scipy solve_ivp,
+"""Quarter-car throughput: the compiled stepping core (one thread, all threads, 2 joblib
+workers) against the previous NumPy core and scipy's solve_ivp in the same run,
 Lyapunov RMS evaluations per second, and the batch's peak memory.
 
 Run: ``python benchmarks/bench_quarter_car.py [--batch 1000] [--duration 10]``.
+Targets (issue 11): >= 50,000 config-s/s on one core, >= 100,000 on two.
 
 The problem: URE05e front corner (69.95 kg, 8.5 kg, 61 kN/m at the damper, MR 2,
 124.5 kN/m tyre) with a dual-rate damper (e_d 0.3, knee 50 mm/s, c_high 1500 N s/m,
 c swept 1000-8000 N s/m across the batch), tyre lift-off, over a w = 2 road at 20 m/s
 (S(n) = 2e-6 n^-2), 1 ms step. The baseline integrates the same equations (same
 damper law, same lift-off, same road, linearly interpolated) one configuration at a
-time with ``solve_ivp`` (RK45, rtol 1e-6), the usual way to write it.
+time with ``solve_ivp`` (RK45, rtol 1e-6), the usual way to write it. The NumPy core is
+the one kept as the test reference (tests/models/reference_numpy_core.py). Memory is the
+tracemalloc peak of a separate, untimed run.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -24,6 +30,9 @@ from damperopt.models.dampers import DamperBatch
 from damperopt.models.linear import lyapunov_rms, white_road_intensity
 from damperopt.models.quarter_car import quarter_car, quarter_car_state_space, reference_damping
 from damperopt.models.ride import G_ACC, simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "models"))
+import reference_numpy_core as numpy_core  # noqa: E402  (the previous NumPy core, kept for the tests)
 
 MS, MU, K, MR, KT = 69.95, 8.5, 61000.0, 2.0, 124496.0
 SPEED, C_ROAD, STEP = 20.0, 2.0e-6, 1.0e-3
@@ -41,19 +50,26 @@ def batch_model(n):
     return quarter_car(MS, MU, K, MR, reference_damping(d, n), KT, damper=d), d
 
 
-def bench_batch(n, duration):
+def bench_batch(n, duration, threads=None, sim=simulate):
     """Throughput (timed without tracing) and peak memory (a second, traced run: tracemalloc
     slows every numpy allocation, so it must not be inside the timed run)."""
+    import numba
     zr = road(duration)
     model, _ = batch_model(n)
-    simulate(model, zr[:200, None], STEP, settle=0.05)  # warm-up (imports, caches)
-    t0 = time.perf_counter()
-    simulate(model, zr[:, None], STEP, settle=1.0)
-    wall = time.perf_counter() - t0
-    tracemalloc.start()
-    simulate(model, zr[:, None], STEP, settle=1.0)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    before = numba.get_num_threads()
+    if threads:
+        numba.set_num_threads(threads)
+    try:
+        sim(model, zr[:200, None], STEP, settle=0.05)  # warm-up (imports, caches)
+        t0 = time.perf_counter()
+        sim(model, zr[:, None], STEP, settle=1.0)
+        wall = time.perf_counter() - t0
+        tracemalloc.start()
+        sim(model, zr[:, None], STEP, settle=1.0)
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+    finally:
+        numba.set_num_threads(before)
     return n * duration / wall, wall, peak
 
 
@@ -127,23 +143,33 @@ def bench_lyapunov(n):
 
 
 def main(argv=None):
+    import numba
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--baseline-configs", type=int, default=2)
     args = ap.parse_args(argv)
-    rate, wall, peak = bench_batch(args.batch, args.duration)
+    r1, w1, peak = bench_batch(args.batch, args.duration, threads=1)
+    nt = numba.get_num_threads()
+    rn, wn, _ = bench_batch(args.batch, args.duration)
     prate, pwall = bench_parallel(args.batch, args.duration, 2)
+    dur_np = min(args.duration, 2.0)
+    rnp, wnp, peak_np = bench_batch(args.batch, dur_np, sim=numpy_core.simulate)
     base = bench_solve_ivp(args.baseline_configs, min(args.duration, 1.0))
     ly_batch, ly_single = bench_lyapunov(args.batch)
+    trace = args.batch * args.duration / STEP * 4 * 8
     print(f"quarter car, batch {args.batch} nonlinear configs, {args.duration:g} s at {STEP * 1e3:g} ms step")
-    print(f"  batched integrator : {rate:12,.0f} config-s/s  (wall {wall:.2f} s; target >= 10,000)")
-    print(f"  2 joblib workers   : {prate:12,.0f} config-s/s  (wall {pwall:.2f} s, {prate / rate:.2f}x one process)")
-    print(f"  solve_ivp baseline : {base:12,.1f} config-s/s  ({args.baseline_configs} configs, RK45 rtol 1e-6)")
-    print(f"  ratio              : {rate / base:12,.0f} x  (target >= 300 x)")
-    print(f"  Lyapunov RMS       : {ly_batch:12,.0f} evaluations/s batched ({ly_single:,.0f}/s one at a time "
-          f"with scipy; target >= 10,000)")
-    print(f"  peak memory        : {peak / 2**20:12,.1f} MiB (tracemalloc, batch of {args.batch})")
+    print(f"  compiled core, 1 thread : {r1:12,.0f} config-s/s  (wall {w1:.2f} s; target >= 50,000)")
+    print(f"  compiled core, {nt} threads: {rn:12,.0f} config-s/s  (wall {wn:.2f} s; target >= 100,000)")
+    print(f"  2 joblib workers        : {prate:12,.0f} config-s/s  (wall {pwall:.2f} s; 1 numba thread each)")
+    print(f"  NumPy core (previous)   : {rnp:12,.0f} config-s/s  ({dur_np:g} s run, wall {wnp:.2f} s) -> compiled "
+          f"{r1 / rnp:.1f}x on one thread, {rn / rnp:.1f}x on {nt}")
+    print(f"  solve_ivp baseline      : {base:12,.1f} config-s/s  ({args.baseline_configs} configs, RK45 rtol 1e-6) "
+          f"-> {rn / base:,.0f}x")
+    print(f"  Lyapunov RMS            : {ly_batch:12,.0f} evaluations/s batched ({ly_single:,.0f}/s one at a time "
+          f"with scipy)")
+    print(f"  peak memory             : {peak / 2**20:12,.1f} MiB compiled, {peak_np / 2**20:.1f} MiB NumPy core "
+          f"(tracemalloc, batch of {args.batch}; the 4-state trace would be {trace / 2**20:,.0f} MiB)")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["step_chunk", "accumulate_ride"]
+__all__ = ["step_chunk", "step_chunk_serial", "accumulate_ride"]
 
 
 @njit(cache=True, inline="always")
@@ -80,13 +80,13 @@ def _acc_lanes(w, b0, L, fz, acc, travel, vel, static, s, ss, lift, peak, hist, 
         hist[w, b0 + j, _bin(edges, vel[j], e0, inv_de)] += 1.0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges, e0, inv_de):
     """Ride accumulator over arrays (T, nw, B) (:meth:`models.metrics.RideAccumulator.add`):
     the per-sample rule of the stepping core's loop, :func:`_acc_lanes`."""
     T, nw, B = fz.shape
     nblk = max(1, min(B, (B + 63) // 64))
-    for blk in prange(nblk):
+    for blk in range(nblk):
         b0 = (blk * B) // nblk
         b1 = ((blk + 1) * B) // nblk
         for t in range(T):
@@ -145,21 +145,67 @@ def _form_block(row, col, val, src, dst, b0, L):
         e += g
 
 
+# Cephes atan and sin (S. L. Moshier, Cephes Math Library 2.8, atan.c and sin.c): the same
+# polynomials and range reductions, written branch-free over the lanes so that the loops
+# vectorise. Error < 2 ulp over the slip and phase ranges of the tyre law (tested against
+# numpy's libm in tests/models/test_core_agreement.py).
+_AP = (-8.750608600031904122785e-01, -1.615753718733365076637e01, -7.500855792314704667340e01,
+       -1.228866684490136173410e02, -6.485021904942025371773e01)
+_AQ = (2.485846490142306297962e01, 1.650270098316988542046e02, 4.328810604912902668951e02,
+       4.853903996359136964868e02, 1.945506571482613964425e02)
+_T3P8, _MOREBITS = 2.41421356237309504880, 6.123233995736765886130e-17
+_SC = (1.58962301576546568060e-10, -2.50507477628578072866e-8, 2.75573136213857245213e-6,
+       -1.98412698295895385996e-4, 8.33333333332211858878e-3, -1.66666666666666307295e-1)
+_CC = (-1.13585365213876817300e-11, 2.08757008419747316778e-9, -2.75573141792967388112e-7,
+       2.48015872888517045348e-5, -1.38888888888730564116e-3, 4.16666666666665929218e-2)
+_DP1, _DP2, _DP3 = 7.85398125648498535156e-1, 3.77489470793079817668e-8, 2.69515142907905952645e-15
+_FOPI = 1.27323954473516268615
+
+
 @njit(cache=True, inline="always")
-def _tyre_force(lin, fz0n, mu0, fls, cs, csls, shape, alpha, fz):
-    """Lateral force of :func:`models.tyres.lateral_force` for one wheel (same operation order)."""
-    fzc = fz if fz > 0.0 else 0.0
-    dfz = (fzc - fz0n) / fz0n
-    coef = cs * (1.0 + csls * dfz)
-    coef = coef if coef > 0.0 else 0.0
-    Ca = coef * fzc
-    if lin:
-        return Ca * alpha
-    pf = mu0 * (1.0 + fls * dfz)
-    pf = pf if pf > 0.0 else 0.0
-    D = pf * fzc
-    B = Ca / (shape * D) if D > 0.0 else 0.0
-    return D * math.sin(shape * math.atan(B * alpha))
+def _atan_lanes(xin, out, L):
+    """``out[j] = atan(xin[j])`` (Cephes atan, branch-free)."""
+    for j in range(L):
+        x0 = xin[j]
+        x = abs(x0)
+        big = x > _T3P8
+        mid = (x > 0.66) and not big
+        xb = -1.0 / (x if big else 1.0)
+        xm = (x - 1.0) / (x + 1.0)
+        xr = xb if big else (xm if mid else x)
+        y = 1.5707963267948966 if big else (0.7853981633974483 if mid else 0.0)
+        z = xr * xr
+        pz = (((_AP[0] * z + _AP[1]) * z + _AP[2]) * z + _AP[3]) * z + _AP[4]
+        qz = ((((z + _AQ[0]) * z + _AQ[1]) * z + _AQ[2]) * z + _AQ[3]) * z + _AQ[4]
+        zz = xr * (z * pz / qz) + xr
+        zz = zz + (_MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0))
+        r = y + zz
+        out[j] = -r if x0 < 0.0 else r
+
+
+@njit(cache=True, inline="always")
+def _sin_lanes(xin, out, L):
+    """``out[j] = sin(xin[j])`` for |x| < 2**30 (Cephes sin, branch-free)."""
+    for j in range(L):
+        x0 = xin[j]
+        x = abs(x0)
+        y = math.floor(_FOPI * x)
+        k = int(y)
+        odd = (k & 1) == 1
+        k = k + 1 if odd else k
+        y = y + 1.0 if odd else y
+        k = k & 7
+        neg = x0 < 0.0
+        if k > 3:
+            neg = not neg
+            k -= 4
+        z = ((x - y * _DP1) - y * _DP2) - y * _DP3
+        zz = z * z
+        c = 1.0 - 0.5 * zz + zz * zz * (((((_CC[0] * zz + _CC[1]) * zz + _CC[2]) * zz + _CC[3]) * zz + _CC[4]) * zz
+                                      + _CC[5])
+        sv = z + z * zz * (((((_SC[0] * zz + _SC[1]) * zz + _SC[2]) * zz + _SC[3]) * zz + _SC[4]) * zz + _SC[5])
+        r = c if (k == 1 or k == 2) else sv
+        out[j] = -r if neg else r
 
 
 _LG1, _LG2, _LG3 = 6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e-01
@@ -298,14 +344,35 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                 ze[K + i, j] = va[i, j]
                 ze[K + nc + i, j] = fzp[j]
             if has_tyre:
+                # lateral tyre law (models.tyres.lateral_force, same operation order) in
+                # three vectorised passes: coefficients, atan, sin
                 for j in range(L):
                     b = b0 + j
                     al = va[nc + i, j]
-                    fd[j] = _tyre_force(ty_lin[i, b], ty_fz0[i, b], ty_mu[i, b], ty_fls[i, b], ty_cs[i, b],
-                                        ty_csls[i, b], ty_shape[i, b], al, fzp[j]) - C0[i, b] * al
+                    fzc = fzp[j]
+                    dfz = (fzc - ty_fz0[i, b]) / ty_fz0[i, b]
+                    coef = ty_cs[i, b] * (1.0 + ty_csls[i, b] * dfz)
+                    coef = coef if coef > 0.0 else 0.0
+                    Ca = coef * fzc
+                    pf = ty_mu[i, b] * (1.0 + ty_fls[i, b] * dfz)
+                    pf = pf if pf > 0.0 else 0.0
+                    D = pf * fzc
+                    sh = ty_shape[i, b]
+                    Bc = Ca / (sh * (D if D > 0.0 else 1.0))
+                    Bc = Bc if D > 0.0 else 0.0
+                    rs[j] = Ca * al  # linear law
+                    rt[j] = D
+                    xa[j] = Bc * al
+                _atan_lanes(xa, ua, L)
                 for j in range(L):
-                    ze[K + 2 * nc + i, j] = va[nc + i, j]
-                    ze[ir + 2 * nc, j] = fd[j]
+                    xa[j] = ty_shape[i, b0 + j] * ua[j]
+                _sin_lanes(xa, ua, L)
+                for j in range(L):
+                    b = b0 + j
+                    al = va[nc + i, j]
+                    fy = rs[j] if ty_lin[i, b] else rt[j] * ua[j]
+                    ze[K + 2 * nc + i, j] = al
+                    ze[ir + 2 * nc, j] = fy - C0[i, b] * al
         # outputs at the start of the step
         if keep_y or (acc_on and k >= acc_from):
             if dense_o:
@@ -390,4 +457,21 @@ def step_chunk(x, U, k0, T, n_blocks,
     """
     B = x.shape[1]
     for blk in prange(n_blocks):
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
+
+
+@njit(cache=True)
+def step_chunk_serial(x, U, k0, T, n_blocks,
+               Mr, Mc, Mv, Md, dense_m,
+               Vr, Vc, Vv, Ar, Ac, Av,
+               sidx, didx, zuidx,
+               inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
+               has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
+               acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
+               limit, status):
+    """:func:`step_chunk` in the calling thread (small batches: no parallel region to wait on)."""
+    B = x.shape[1]
+    for blk in range(n_blocks):
         status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)

@@ -35,7 +35,6 @@ the step and one suggested step (:func:`suggested_step`).
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +43,12 @@ from damperopt.errors import SimulationDiverged
 from damperopt.models.metrics import RideAccumulator, uniform_edges
 
 __all__ = ["Form", "sparse_form", "Corners", "Tyres", "Stepper", "run", "diverged", "suggested_step",
-           "n_blocks", "BLOCK"]
+           "n_blocks", "BLOCK", "warm"]
+
+#: Smallest batch run in parallel: a parallel region waits for its slowest thread, which on
+#: a busy machine costs up to a scheduler time slice per call; below this the batch runs in
+#: the calling thread.
+PARALLEL_MIN = 128
 
 #: Members per block of the compiled loop: a block's work arrays stay in the first-level
 #: cache; the blocks are shared out over the threads.
@@ -173,10 +177,14 @@ def diverged(time: float, step: float, recommended: float | None) -> SimulationD
         f"the step is too large for the stiffest mode; use step <= {sug:.3g} s", time, step, sug)
 
 
+def _threads() -> int:
+    import numba
+    return numba.get_num_threads()
+
+
 def n_blocks(batch: int) -> int:
     """Blocks of about :data:`BLOCK` members, at least one per numba thread (when the batch allows)."""
-    import numba
-    return max(1, min(batch, max(-(-batch // BLOCK), numba.get_num_threads())))
+    return max(1, min(batch, max(-(-batch // BLOCK), _threads())))
 
 
 #: A shared form with at least this share of non-zeros (and this many) is applied as a
@@ -194,12 +202,14 @@ def _dense(form: Form, rows: int, cols: int):
 
 
 def _c(a, dtype=float):
-    return np.ascontiguousarray(a, dtype=dtype)
+    """Contiguous and writable (a read-only array would compile another specialisation)."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
 
 
 def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, on_chunk=None,
         sums=None, sum_cols=None, sum_from: int = 0, chunk: int = 500,
-        limit: float = 1.0e3, recommended: float | None = None, max_buffer: int = 1 << 20):
+        limit: float = 1.0e3, recommended: float | None = None, max_buffer: int = 1 << 22):
     """Step a batch through ``inputs`` with the compiled loop.
 
     Parameters
@@ -233,7 +243,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     ------
     SimulationDiverged
     """
-    from damperopt.models._compiled import step_chunk
+    from damperopt.models._compiled import step_chunk, step_chunk_serial
 
     cr = stepper.corners
     x = _c(np.asarray(x0, float).T)
@@ -278,6 +288,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
         slip = Form(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 1)), nc)
     nblk = n_blocks(B)
     status = np.zeros(nblk, np.int64)
+    kernel = step_chunk if (nblk > 1 and B >= PARALLEL_MIN and _threads() > 1) else step_chunk_serial
     M, V = stepper.M, cr.velocity
     corner_args = (_c(cr.s_index, np.int64), _c(cr.d_index, np.int64), _c(cr.zu_index, np.int64),
                    _c(cr.inv_mr), _c(cr.c0), _c(cr.offset), _c(cr.gap), _c(cr.kbs), _c(cr.fz0), _c(cr.kt),
@@ -286,7 +297,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     Od, dense_o = _dense(outputs, p, stepper.width + 3 * nc)
     for k0 in range(0, steps, T_chunk):
         T = min(T_chunk, steps - k0)
-        step_chunk(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col, slip.val,
+        kernel(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col, slip.val,
                    *corner_args, has_damper, tabf, law_idx, npts, inv_vs, umax, bool(cr.sanitise), *tyre_args,
                    outputs.row, outputs.col, outputs.val, Od, dense_o, const, keep_y, Y,
                    acc_on, int(sum_from), cols, S.static, S.s, S.ss, S.lift, S.peak, S.hist, S.edges,
@@ -300,6 +311,16 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     return _c(x.T)
 
 
-def default_threads() -> int:
-    """Numba threads this process uses (``NUMBA_NUM_THREADS``, else all cores)."""
-    return int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
+def warm() -> None:
+    """Compile (or load from the on-disk cache) every loop of the core: a tiny quarter car
+    with a damper law and a tiny full car. The first call after install compiles (see the
+    README for the measured time); later processes load the cache in well under a second."""
+    from damperopt.models.dampers import DamperBatch
+    from damperopt.models.quarter_car import quarter_car, reference_damping
+    from damperopt.models.ride import simulate
+
+    for n in (1, PARALLEL_MIN):  # the serial and the parallel loop
+        d = DamperBatch.from_dual_rate(c=np.full(n, 2000.0), e_d=0.3, knee=0.05, c_high=1500.0)
+        model = quarter_car(70.0, 8.5, 61000.0, 2.0, reference_damping(d, n), 124000.0, damper=d)
+        simulate(model, np.zeros((11, 1)), 1e-3, keep_traces=True)
+    RideAccumulator(1, ("w",), np.ones((1, 1))).add(*(np.zeros((1, 1, 1)),) * 4)

@@ -75,8 +75,8 @@ class RideAccumulator:
         nw = len(self.wheels)
         self.batch = batch
         # internal layout: (wheel, batch), batch last like the integrator
-        self.static = np.ascontiguousarray(np.broadcast_to(np.asarray(static_load, float), (batch, nw)).T)
-        self.edges = np.ascontiguousarray(edges, dtype=float)
+        self.static = np.array(np.broadcast_to(np.asarray(static_load, float), (batch, nw)).T, order="C")
+        self.edges = np.array(edges, dtype=float)
         self.n = 0
         self.s = np.zeros((4, nw, batch))
         self.ss = np.zeros((4, nw, batch))
@@ -89,7 +89,9 @@ class RideAccumulator:
         [m/s^2], damper travel from static [m], damper velocity [m/s]."""
         from damperopt.models._compiled import accumulate_ride
 
-        c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        def c(a):
+            a = np.ascontiguousarray(a, dtype=float)
+            return a if a.flags.writeable else a.copy()  # one compiled specialisation
         fz = c(fz)
         T = fz.shape[0]
         if T == 0:

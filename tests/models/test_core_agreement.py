@@ -220,6 +220,29 @@ def test_core_arcsinh_matches_numpy():
     assert np.all(np.abs(got - want) <= 4e-16 * np.maximum(np.abs(want), 1.0))
 
 
+def test_core_atan_and_sin_match_numpy():
+    """The vectorised atan and sin of the Magic Formula against numpy (libm) over the
+    ranges the tyre law uses (B alpha of either sign up to saturation, C atan(.) < pi)."""
+    from numba import njit
+
+    from damperopt.models._compiled import _atan_lanes, _sin_lanes
+
+    @njit
+    def call(x):
+        a, s = np.empty_like(x), np.empty_like(x)
+        _atan_lanes(x, a, x.size)
+        _sin_lanes(x, s, x.size)
+        return a, s
+
+    x = np.concatenate([np.linspace(-50.0, 50.0, 200001), np.geomspace(1e-12, 1e8, 2001),
+                        -np.geomspace(1e-12, 1e8, 2001), [0.0, 0.66, 2.41421356237309504880, np.pi / 2]])
+    a, _ = call(x)
+    assert np.all(np.abs(a - np.arctan(x)) <= 4.5e-16 * np.maximum(np.abs(np.arctan(x)), 1e-300))
+    y = np.linspace(-2.0 * np.pi, 2.0 * np.pi, 200001)
+    _, s = call(y)
+    assert np.max(np.abs(s - np.sin(y))) <= 3e-16
+
+
 def _unstable(step=1.5e-3):
     """A free 1-DOF mass on an explicit residual spring of 1000 rad/s: at h = 1.5 ms it
     grows by (1 + h^2 w^2 / 4) per step (the case of test_ride_input_errors)."""
