@@ -25,9 +25,10 @@ Savitzky-Golay derivative's gain relative to the ideal derivative
 (:func:`channels.savgol_gain`), N_x the sensor-noise floor of the position: its mean
 periodogram over 0.6-0.95 of the Nyquist frequency, where the tyre leaves no road
 content (``noise_correction``). The lines of all windows and corners are averaged in
-log-spaced bins of spatial frequency (10 per decade), and
+log-spaced bins of spatial frequency (10 per decade), after pre-whitening by the
+current slope (so the slope inside a bin does not bias its value), and
 :math:`\\log_{10} G_d = \\log_{10} G_d(n_0) - w \\log_{10}(n/n_0)` is fitted by least
-squares weighted by the number of lines per bin.
+squares weighted by the number of lines per bin, iterated from w = 2.
 
 The confidence interval (95 %) is a bootstrap over the windows (400 resamples with
 replacement, fixed seed): windows of 4 s are nearly independent, lines inside one are
@@ -57,6 +58,7 @@ from damperopt.models.logs.channels import POLYORDER, WINDOW_MS, damper_velocity
 from damperopt.roads.iso8608 import N0, classify
 
 __all__ = ["RoadEstimate", "identify_road", "equivalent_coefficient", "damper_velocity_response", "predicted_dlc",
+           "leakage_factor",
            "DLC_LIMIT"]
 
 BINS_PER_DECADE = 10
@@ -170,26 +172,61 @@ def predicted_dlc(vehicle, axle: str, damping: float, gd_n0: float, waviness: fl
     return float(rms[0, lin.output_index(f"fz_{axle}")] / static)
 
 
-def _fit(S, C, L):
-    """WLS fit of log10 Gd = a - w log10(n/n0) on bin sums; returns (gd_n0, w)."""
-    ok = C >= 4
-    if ok.sum() < 3:
-        return np.nan, np.nan
-    g = S[ok] / C[ok]
-    if np.any(g <= 0):
-        keep = g > 0
-        if keep.sum() < 3:
-            return np.nan, np.nan
-        ok_idx = np.flatnonzero(ok)[keep]
-        ok = np.zeros_like(ok)
-        ok[ok_idx] = True
-        g = S[ok] / C[ok]
-    x = L[ok] / C[ok] - np.log10(N0)
-    y = np.log10(g)
-    wts = C[ok]
-    A = np.stack([np.ones_like(x), -x], axis=1) * np.sqrt(wts)[:, None]
-    coef, *_ = np.linalg.lstsq(A, y * np.sqrt(wts), rcond=None)
-    return float(10 ** coef[0]), float(coef[1])
+def leakage_factor(f, df: float, vehicle, axle: str, damping: float, waviness: float, rate: float,
+                   window_ms: float, polyorder: int) -> np.ndarray:
+    """Expected Hann periodogram over the true PSD at each line f [-], for the model's spectral shape.
+
+    The shape of the damper-velocity PSD is |H(f)|^2 g(f)^2 f^(2-w) (the speed only scales
+    it). A Hann periodogram of resolution ``df`` averages the PSD over its spectral window
+    |W|^2 (main lobe +-2 lines); where the shape curves strongly (|H|^2 rises as f^4 below
+    the body mode) that average differs from the PSD at the line. The window is
+    W(d) = 0.5 D(d) + 0.25 D(d - 1) + 0.25 D(d + 1), D(d) = sinc(d), d in lines, taken
+    over +-8 lines in steps of 1/16 (the one-sided PSD mirrored at 0 Hz).
+    """
+    d = np.arange(-128, 129) / 16.0
+    W = (0.5 * np.sinc(d) + 0.25 * np.sinc(d - 1) + 0.25 * np.sinc(d + 1)) ** 2
+    W /= W.sum()
+    ff = np.abs(f[:, None] + d[None, :] * df)
+    ff = np.where(ff > 0, ff, df / 64)
+    uniq, inv = np.unique(ff, return_inverse=True)
+
+    def shape(x):
+        return (damper_velocity_response(vehicle, axle, damping, x) * savgol_gain(x, rate, window_ms, polyorder) ** 2
+                * x ** (2.0 - waviness))
+
+    S = shape(uniq)[inv].reshape(ff.shape)
+    return (S * W[None, :]).sum(axis=1) / shape(f)
+
+
+def _fit(G, logn, b, nb: int, weight, iterations: int = 4):
+    """WLS fit of log10 Gd = log10 Gd(n0) - w log10(n/n0) to binned lines; returns (gd_n0, w, bins).
+
+    The lines are averaged per bin after *pre-whitening* by the current slope,
+    mean(G (n/n0)^w) / (n_c/n0)^w at the bin's geometric-mean frequency n_c, so that the
+    slope inside a bin does not bias the bin value (Jensen); the fit is iterated from w = 2.
+    ``weight`` is the weight of each line (1, or a bootstrap count of its window).
+    """
+    x0 = np.log10(N0)
+    w = 2.0
+    out = (np.nan, np.nan, None)
+    for _ in range(iterations):
+        flat = G * 10.0 ** (w * (logn - x0))
+        C = np.bincount(b, weight, nb)
+        S = np.bincount(b, weight * flat, nb)
+        L = np.bincount(b, weight * logn, nb)
+        ok = C >= 4
+        if ok.sum() < 3:
+            return np.nan, np.nan, None
+        xc = L[ok] / C[ok]
+        g = S[ok] / C[ok] * 10.0 ** (-w * (xc - x0))
+        pos = g > 0
+        if pos.sum() < 3:
+            return np.nan, np.nan, None
+        A = np.stack([np.ones(pos.sum()), -(xc[pos] - x0)], axis=1) * np.sqrt(C[ok][pos])[:, None]
+        coef, *_ = np.linalg.lstsq(A, np.log10(g[pos]) * np.sqrt(C[ok][pos]), rcond=None)
+        w = float(coef[1])
+        out = (float(10 ** coef[0]), w, (10 ** xc[pos], g[pos], C[ok][pos]))
+    return out
 
 
 def identify_road(log, vehicle, band_hz=(1.0, 25.0), window_s: float = 4.0, max_speed_cv: float = 0.1,
@@ -273,9 +310,7 @@ def identify_road(log, vehicle, band_hz=(1.0, 25.0), window_s: float = 4.0, max_
     edges = np.arange(np.floor(lo * BINS_PER_DECADE), np.ceil(hi * BINS_PER_DECADE) + 1) / BINS_PER_DECADE
     nb = edges.size - 1
     J = len(used)
-    S = np.zeros((J, nb))
-    C = np.zeros((J, nb))
-    L = np.zeros((J, nb))
+    lines_G, lines_logn, lines_win, lines_k, lines_c = [], [], [], [], []
     details: dict = {"corners": {}, "windows_used": J, "windows_skipped": skipped,
                      "speed_m_s": [float(speeds.min()), float(speeds.mean()), float(speeds.max())],
                      "window_s": window_s, "savgol_window_ms": window_ms, "savgol_polyorder": polyorder}
@@ -297,17 +332,30 @@ def identify_road(log, vehicle, band_hz=(1.0, 25.0), window_s: float = 4.0, max_
                 Pb = np.maximum(Pb - (2 * np.pi * fb) ** 2 * gb**2 * nx, 0.05 * Pb)
             G = speeds[j] * Pb / ((2 * np.pi * fb) ** 2 * H2 * gb**2)
             n = fb / speeds[j]
-            b = np.clip(np.searchsorted(edges, np.log10(n), side="right") - 1, 0, nb - 1)
-            S[j] += np.bincount(b, G, nb)
-            C[j] += np.bincount(b, minlength=nb)
-            L[j] += np.bincount(b, np.log10(n), nb)
+            lines_G.append(G)
+            lines_logn.append(np.log10(n))
+            lines_win.append(np.full(n.size, j))
+            lines_k.append(np.arange(n.size))
+            lines_c.append(np.full(n.size, len(corner_h2)))
         nx = float(np.mean(noise_levels)) if noise_levels else 0.0
         corner_h2[c] = (axle, c_eq)
         details["corners"][c] = {
             "equivalent_damping_n_s_m": c_eq, "velocity_rms_m_s": float(np.sqrt(np.mean(v_all**2))),
             "position_noise_rms_m": float(np.sqrt(nx * rate / 2.0)),
         }
-    gd, wv = _fit(S.sum(0), C.sum(0), L.sum(0))
+    G_raw, logn_all, win_all = np.concatenate(lines_G), np.concatenate(lines_logn), np.concatenate(lines_win)
+    k_all, c_all = np.concatenate(lines_k), np.concatenate(lines_c)
+    b_all = np.clip(np.searchsorted(edges, logn_all, side="right") - 1, 0, nb - 1)
+    # the Hann window's leakage, for the model's spectral shape at the current w (two passes)
+    wv = 2.0
+    for _ in range(2):
+        kappa = np.stack([leakage_factor(fb, rate / nper, vehicle, axle, c_eq, wv, rate, window_ms, polyorder)
+                          for axle, c_eq in corner_h2.values()])
+        G_all = G_raw / kappa[c_all, k_all]
+        gd, wv, bins = _fit(G_all, logn_all, b_all, nb, np.ones(G_all.size))
+        if not np.isfinite(wv):
+            break
+    details["leakage_factor_range"] = [float(kappa.min()), float(kappa.max())]
     if not np.isfinite(gd):
         raise InputError("band_hz: too few spatial-frequency bins with data to fit Gd(n0) and w; widen the band "
                          "or log longer", field="band_hz")
@@ -324,16 +372,13 @@ def identify_road(log, vehicle, band_hz=(1.0, 25.0), window_s: float = 4.0, max_
     rng = np.random.default_rng(seed)
     picks = rng.integers(0, J, size=(BOOTSTRAP, J))
     counts = np.stack([np.bincount(p, minlength=J) for p in picks]).astype(float)  # (B, J)
-    Sb, Cb, Lb = counts @ S, counts @ C, counts @ L
-    boot = np.array([_fit(Sb[i], Cb[i], Lb[i]) for i in range(BOOTSTRAP)])
+    boot = np.array([_fit(G_all, logn_all, b_all, nb, counts[i, win_all])[:2] for i in range(BOOTSTRAP)])
     boot = boot[np.all(np.isfinite(boot), axis=1)]
     a = (1 - confidence) / 2
     g_lo, g_hi = np.quantile(boot[:, 0], [a, 1 - a])
     w_lo, w_hi = np.quantile(boot[:, 1], [a, 1 - a])
-    Ct = C.sum(0)
-    ok = Ct > 0
-    points = {"n": [float(x) for x in 10 ** (L.sum(0)[ok] / Ct[ok])],
-              "gd": [float(x) for x in S.sum(0)[ok] / Ct[ok]], "lines": [int(x) for x in Ct[ok]]}
+    points = {"n": [float(x) for x in bins[0]], "gd": [float(x) for x in bins[1]],
+              "lines": [int(x) for x in bins[2]]}
     return RoadEstimate(
         gd_n0=gd, waviness=wv, gd_n0_interval=(float(g_lo), float(g_hi)), waviness_interval=(float(w_lo), float(w_hi)),
         confidence=confidence, band_hz=(float(fb[0]), float(fb[-1])),
