@@ -17,6 +17,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from damperopt.models.magic_formula import lateral_packed
+
+#: The Magic Formula lateral force of ``tyre.model: tir`` wheels, the same function as
+#: :func:`models.magic_formula.lateral_packed`, compiled for one wheel.
+_mf_lateral = njit(cache=True, inline="always")(lateral_packed)
+
 __all__ = ["step_chunk", "step_chunk_serial", "accumulate_ride"]
 
 
@@ -256,7 +262,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                sidx, didx, zuidx,
                inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
                has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
-               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0,
                Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
                acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
                limit):
@@ -371,6 +377,8 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     b = b0 + j
                     al = va[nc + i, j]
                     fy = rs[j] if ty_lin[i, b] else rt[j] * ua[j]
+                    if ty_mf[i, b, 0] > 0.0:  # a property file's Magic Formula (models.tyres, 'tir')
+                        fy = _mf_lateral(ty_mf[i, b], al, fzp[j])
                     ze[K + 2 * nc + i, j] = al
                     ze[ir + 2 * nc, j] = fy - C0[i, b] * al
         # outputs at the start of the step
@@ -428,7 +436,7 @@ def step_chunk(x, U, k0, T, n_blocks,
                sidx, didx, zuidx,
                inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
                has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
-               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0,
                Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
                acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
                limit, status):
@@ -457,7 +465,7 @@ def step_chunk(x, U, k0, T, n_blocks,
     """
     B = x.shape[1]
     for blk in prange(n_blocks):
-        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
 
 
 @njit(cache=True)
@@ -467,11 +475,11 @@ def step_chunk_serial(x, U, k0, T, n_blocks,
                sidx, didx, zuidx,
                inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
                has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
-               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0,
+               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0,
                Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
                acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
                limit, status):
     """:func:`step_chunk` in the calling thread (small batches: no parallel region to wait on)."""
     B = x.shape[1]
     for blk in range(n_blocks):
-        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)

@@ -100,6 +100,9 @@ class Tyres:
     """Linear reference C0 held in the state matrix [N/rad]."""
     slip: Form
     """Slip angle of each corner as a form over the state (rows 0..nc-1)."""
+    mf: np.ndarray | None = None
+    """(nc, batch, 16) Magic Formula rows of ``tir`` wheels (:func:`models.magic_formula.pack_lateral`,
+    model code 0 elsewhere), or None."""
 
 
 @dataclass(frozen=True)
@@ -280,11 +283,12 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     if ty is not None:
         tyre_args = (True, _c(ty.is_linear, np.bool_), _c(ty.nominal_load), _c(ty.peak_friction),
                      _c(ty.friction_load_sensitivity), _c(ty.cornering_stiffness),
-                     _c(ty.cornering_stiffness_load_sensitivity), _c(ty.shape_factor), _c(ty.reference))
+                     _c(ty.cornering_stiffness_load_sensitivity), _c(ty.shape_factor),
+                     _c(ty.mf) if ty.mf is not None else np.zeros((nc, B, 1)), _c(ty.reference))
         slip = ty.slip
     else:
         z = np.zeros((nc, B))
-        tyre_args = (False, np.zeros((nc, B), np.bool_), z, z, z, z, z, z, z)
+        tyre_args = (False, np.zeros((nc, B), np.bool_), z, z, z, z, z, z, np.zeros((nc, B, 1)), z)
         slip = Form(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 1)), nc)
     nblk = n_blocks(B)
     status = np.zeros(nblk, np.int64)

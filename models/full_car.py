@@ -303,7 +303,8 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
         raise InputError(f"roll stiffness = {kroll.min():.4g} N m/rad: must exceed m_s g h' = "
                          f"{(p['ms'] * g * p['hp']).max():.4g} N m/rad (springs and bars cannot hold the body "
                          f"upright)", field="front.anti_roll_stiffness")
-    tyres = TyreLateral.from_specs([ax.tyre.lateral for v in vs for ax in (v.front, v.front, v.rear, v.rear)])
+    tyres = TyreLateral.from_specs([ax.tyre.lateral for v in vs for ax in (v.front, v.front, v.rear, v.rear)],
+                                   sides=("left", "right") * (2 * nb))
     tyres = tyres.reshape((nb, 4))
     specs = [ax.damper for v in vs for ax in (v.front, v.front, v.rear, v.rear)]
     damper = DamperBatch.from_specs(specs)
@@ -514,7 +515,9 @@ def full_car_stepper(car: FullCar, step: float):
     tyres = Tyres(*(T(np.broadcast_to(getattr(ty, f), (nb, 4))) for f in
                     ("is_linear", "nominal_load", "peak_friction", "friction_load_sensitivity",
                      "cornering_stiffness", "cornering_stiffness_load_sensitivity", "shape_factor")),
-                  reference=T(p["C0"]), slip=sparse_form(car.C[:, sa, :n]))
+                  reference=T(p["C0"]), slip=sparse_form(car.C[:, sa, :n]),
+                  mf=np.ascontiguousarray(np.broadcast_to(ty.mf, (nb, 4, ty.mf.shape[-1])).transpose(1, 0, 2))
+                  if np.any(ty.is_mf) else None)
     finite = np.isfinite(p["gap"])
     corners = Corners(
         s_index=np.arange(_S, _S + 4), d_index=np.arange(_D, _D + 4), zu_index=np.arange(_IZU, _IZU + 4),

@@ -37,15 +37,18 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 __all__ = ["TyreLateral", "cornering_stiffness", "peak_friction", "linear", "magic_formula_simple",
            "lateral_force", "peak_slip_angle", "TYRE_MODELS"]
 
-#: Lateral tyre models by their ``model`` key.
-TYRE_MODELS = ("linear", "magic_formula_simple")
+#: Lateral tyre models by their ``model`` key (``tir``: the pure lateral Magic Formula of a
+#: property file at zero camber and slip ratio, :func:`models.magic_formula.lateral_packed`).
+TYRE_MODELS = ("linear", "magic_formula_simple", "tir")
+#: Length of a packed Magic Formula coefficient row (:data:`models.magic_formula.PACK_LATERAL`).
+PACK_SIZE = 16
 
 
 def _dfz(fz, nominal_load):
@@ -170,25 +173,52 @@ class TyreLateral:
     cornering_stiffness_load_sensitivity: np.ndarray
     shape_factor: np.ndarray
     relaxation_length: np.ndarray
+    mf: np.ndarray = field(default_factory=lambda: np.zeros(PACK_SIZE))
+    """Packed Magic Formula lateral coefficients (..., 16) of ``tir`` wheels
+    (:func:`models.magic_formula.pack_lateral`); model code ``mf[..., 0]`` 0 for the others."""
 
     @classmethod
-    def from_specs(cls, specs) -> "TyreLateral":
-        """From a sequence of :class:`models.vehicle.LateralTyre` (one per wheel)."""
+    def from_specs(cls, specs, sides=None) -> "TyreLateral":
+        """From a sequence of :class:`models.vehicle.LateralTyre` (one per wheel).
+
+        ``sides`` ('left'/'right' per wheel) mirrors a ``tir`` tyre mounted on the side
+        other than the file's TYRESIDE (default: all on the file's side)."""
         def arr(name, default=0.0):
-            return np.array([default if getattr(s, name) is None else getattr(s, name) for s in specs], float)
+            return np.array([default if getattr(s, name, None) is None else getattr(s, name) for s in specs], float)
+        mfc = np.zeros((len(specs), PACK_SIZE))
+        for i, s in enumerate(specs):
+            if s.model == "tir":
+                from damperopt.models.magic_formula import pack_lateral
+                from damperopt.models.tir import read_tir
+
+                props = read_tir(s.file)
+                own = "right" if props.tyre_side.strip().lower() == "right" else "left"
+                mfc[i] = pack_lateral(props, 1.0 if sides is None or sides[i] == own else -1.0)
         return cls(np.array([s.model == "linear" for s in specs]), arr("nominal_load"), arr("peak_friction"),
                    arr("friction_load_sensitivity"), arr("cornering_stiffness"),
                    arr("cornering_stiffness_load_sensitivity"), arr("shape_factor", 1.4),
-                   arr("relaxation_length"))
+                   arr("relaxation_length"), mfc)
 
     def reshape(self, shape) -> "TyreLateral":
         """The same parameters reshaped (for a ``(batch, wheels)`` layout)."""
-        return TyreLateral(*(np.reshape(getattr(self, f), shape) for f in self.__dataclass_fields__))
+        shape = tuple(np.atleast_1d(shape))
+        return TyreLateral(*(np.reshape(getattr(self, f), shape + ((PACK_SIZE,) if f == "mf" else ()))
+                             for f in self.__dataclass_fields__))
+
+    @property
+    def is_mf(self) -> np.ndarray:
+        """True for wheels with a Magic Formula property file."""
+        return np.asarray(self.mf)[..., 0] > 0
 
     def stiffness(self, fz):
-        """Cornering stiffness at ``fz`` [N/rad]."""
-        return cornering_stiffness(fz, self.nominal_load, self.cornering_stiffness,
+        """Cornering stiffness at ``fz`` [N/rad] (``tir`` wheels: the MF's own, at its origin)."""
+        base = cornering_stiffness(fz, self.nominal_load, self.cornering_stiffness,
                                    self.cornering_stiffness_load_sensitivity)
+        if not np.any(self.is_mf):
+            return base
+        from damperopt.models.magic_formula import lateral_packed_stiffness
+
+        return np.where(self.is_mf, lateral_packed_stiffness(self.mf, fz), base)
 
     def force(self, alpha, fz):
         """Lateral force [N] at slip angle ``alpha`` [rad] and load ``fz`` [N]."""
@@ -198,18 +228,38 @@ class TyreLateral:
         """Largest lateral force the tyre can give at ``fz`` [N] (linear: unbounded, inf)."""
         fz = np.maximum(np.asarray(fz, float), 0.0)
         mf = peak_friction(fz, self.nominal_load, self.peak_friction, self.friction_load_sensitivity) * fz
-        return np.where(self.is_linear, np.inf, mf)
+        out = np.where(self.is_linear, np.inf, mf)
+        if np.any(self.is_mf):
+            a, f = _mf_sweep(self, fz)
+            out = np.where(self.is_mf, np.abs(f).max(axis=-1), out)
+        return out
 
 
 def lateral_force(tyre: TyreLateral, alpha, fz):
     """Lateral force of :class:`TyreLateral` wheels [N] (dispatches on the model)."""
     lin = linear(alpha, fz, tyre.nominal_load, tyre.cornering_stiffness, tyre.cornering_stiffness_load_sensitivity)
-    if np.all(tyre.is_linear):
+    is_mf = tyre.is_mf
+    if np.all(tyre.is_linear) and not np.any(is_mf):
         return lin
     mf = magic_formula_simple(alpha, fz, tyre.nominal_load, tyre.peak_friction, tyre.friction_load_sensitivity,
                               tyre.cornering_stiffness, tyre.cornering_stiffness_load_sensitivity,
                               tyre.shape_factor)
-    return np.where(tyre.is_linear, lin, mf)
+    out = np.where(tyre.is_linear, lin, mf)
+    if np.any(is_mf):
+        from damperopt.models.magic_formula import lateral_packed
+
+        out = np.where(is_mf, lateral_packed(tyre.mf, np.asarray(alpha, float), np.asarray(fz, float)), out)
+    return out
+
+
+def _mf_sweep(tyre: TyreLateral, fz, n: int = 1201):
+    """Slip angles 0..0.6 rad and the force of the ``tir`` wheels there (vehicle axes)."""
+    from damperopt.models.magic_formula import lateral_packed
+
+    a = np.linspace(0.0, 0.6, n)
+    fz = np.asarray(fz, float)
+    c = np.broadcast_to(np.asarray(tyre.mf)[..., None, :], np.broadcast_shapes(fz.shape, tyre.mf.shape[:-1]) + (n, PACK_SIZE))
+    return a, lateral_packed(c, a, fz[..., None])
 
 
 def peak_slip_angle(tyre: TyreLateral, fz):
@@ -221,4 +271,8 @@ def peak_slip_angle(tyre: TyreLateral, fz):
     with np.errstate(divide="ignore", invalid="ignore"):
         B = Ca / (C * D)
         a = np.where(C > 1, np.tan(np.pi / (2 * np.where(C > 1, C, 2.0))) / B, np.inf)
-    return np.where(tyre.is_linear, np.inf, a)
+    out = np.where(tyre.is_linear, np.inf, a)
+    if np.any(tyre.is_mf):
+        grid, f = _mf_sweep(tyre, fz)
+        out = np.where(tyre.is_mf, grid[np.argmax(f, axis=-1)], out)
+    return out

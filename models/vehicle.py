@@ -85,9 +85,16 @@ class BumpStop(Spec):
 
 
 class LateralTyre(Spec):
-    """Lateral tyre model (handling scenarios only)."""
+    """Lateral tyre model (handling scenarios only).
 
-    model: Literal["magic_formula_simple", "linear"]
+    ``tir`` is written by the reader of a ``tyre.model: tir`` tyre without ``lateral``:
+    the property file's pure lateral Magic Formula (zero camber and slip ratio, INFLPRES);
+    its other keys are then the MF's own values at FNOMIN, for information.
+    """
+
+    model: Literal["magic_formula_simple", "linear", "tir"]
+    file: str | None = None
+    """Property file of model ``tir`` (absolute once read)."""
     nominal_load: Positive
     """Fz0 [N]"""
     peak_friction: Positive | None = None
@@ -107,6 +114,8 @@ class LateralTyre(Spec):
     def _mf_needs_peak(self) -> "LateralTyre":
         if self.model == "magic_formula_simple" and self.peak_friction is None:
             raise ValueError("peak_friction is required by model 'magic_formula_simple' (a value > 0)")
+        if (self.model == "tir") != (self.file is not None):
+            raise ValueError("'file' is required by model 'tir' and allowed only with it")
         return self
 
 
@@ -161,6 +170,15 @@ def _resolve_tir_tyres(data: dict, base_dir: Path, prefix: str) -> dict:
             tyre.setdefault("radius", props.unloaded_radius - props.nominal_load / props.vertical_stiffness)
         if props.vertical_damping is not None:
             tyre.setdefault("vertical_damping", props.vertical_damping)
+        if "lateral" not in tyre:
+            from damperopt.models import magic_formula as mf
+
+            fz0 = props.nominal_load
+            tyre["lateral"] = {
+                "model": "tir", "file": tyre["file"], "nominal_load": fz0,
+                "cornering_stiffness": float(abs(mf.cornering_stiffness(props, fz0))) / fz0,
+                "peak_friction": float(mf.peak_mu(props, fz0)[0]),
+                "relaxation_length": float(mf.relaxation_lengths(props, fz0)[1])}
         data[axle] = dict(raw, tyre=tyre)
     return data
 
