@@ -68,9 +68,9 @@ def main(argv=None) -> None:
 
     t0 = time.perf_counter()
     car = full_car_from_vehicle(vs, u)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     run = simulate_full_car(car, h, steer_rate=steer, keep=("yaw_rate",))
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     sim, build = t2 - t1, t1 - t0
     ours, ours_build = args.batch * args.duration / sim, args.batch * args.duration / (sim + build)
 
@@ -104,10 +104,12 @@ def main(argv=None) -> None:
     r_end = float(run.outputs["yaw_rate"][-1, 0])
     r_ivp = float(sol.y[16, -1])
     import numba
+    import os
     print(f"full car, batch {args.batch}, {args.duration:g} s at h = {h * 1e3:g} ms, {numba.get_num_threads()} "
-          f"numba threads")
+          f"numba threads (1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     print(f"  compiled core : {ours:12,.0f} config-s/s  (simulation {sim:.3f} s; with the model build "
-          f"{build:.3f} s: {ours_build:,.0f} config-s/s; target >= 10,000)")
+          f"{build:.3f} s: {ours_build:,.0f} config-s/s; {args.batch * args.duration / (c2 - c1):,.0f} per CPU-second; "
+          f"target >= 10,000)")
     print(f"  NumPy core    : {rate_np:12,.0f} config-s/s  (wall {wall_np:.2f} s) -> compiled {ours / rate_np:.1f}x; "
           f"yaw rates agree to {agree:.1e} relative")
     print(f"  solve_ivp     : {ivp:12,.1f} config-s/s  (RK45 rtol 1e-6, one config, {sol.nfev} evaluations) -> "

@@ -18,6 +18,7 @@ tracemalloc peak of a separate, untimed run.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import tracemalloc
@@ -61,16 +62,16 @@ def bench_batch(n, duration, threads=None, sim=simulate):
         numba.set_num_threads(threads)
     try:
         sim(model, zr[:200, None], STEP, settle=0.05)  # warm-up (imports, caches)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim(model, zr[:, None], STEP, settle=1.0)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         tracemalloc.start()
         sim(model, zr[:, None], STEP, settle=1.0)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
     finally:
         numba.set_num_threads(before)
-    return n * duration / wall, wall, peak
+    return n * duration / wall, wall, peak, n * duration / cpu
 
 
 def _half(lo, hi, n, duration):
@@ -149,21 +150,24 @@ def main(argv=None):
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--baseline-configs", type=int, default=2)
     args = ap.parse_args(argv)
-    r1, w1, peak = bench_batch(args.batch, args.duration, threads=1)
+    r1, w1, peak, c1 = bench_batch(args.batch, args.duration, threads=1)
     nt = numba.get_num_threads()
-    rn, wn, _ = bench_batch(args.batch, args.duration)
+    rn, wn, _, _ = bench_batch(args.batch, args.duration)
     prate, pwall = bench_parallel(args.batch, args.duration, 2)
     dur_np = min(args.duration, 2.0)
-    rnp, wnp, peak_np = bench_batch(args.batch, dur_np, sim=numpy_core.simulate)
+    rnp, wnp, peak_np, cnp = bench_batch(args.batch, dur_np, sim=numpy_core.simulate)
     base = bench_solve_ivp(args.baseline_configs, min(args.duration, 1.0))
     ly_batch, ly_single = bench_lyapunov(args.batch)
     trace = args.batch * args.duration / STEP * 4 * 8
-    print(f"quarter car, batch {args.batch} nonlinear configs, {args.duration:g} s at {STEP * 1e3:g} ms step")
-    print(f"  compiled core, 1 thread : {r1:12,.0f} config-s/s  (wall {w1:.2f} s; target >= 50,000)")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"quarter car, batch {args.batch} nonlinear configs, {args.duration:g} s at {STEP * 1e3:g} ms step "
+          f"(1-min load average {load:.1f} on {os.cpu_count()} cores)")
+    print(f"  compiled core, 1 thread : {r1:12,.0f} config-s/s  (wall {w1:.2f} s; {c1:,.0f} per CPU-second; "
+          f"target >= 50,000)")
     print(f"  compiled core, {nt} threads: {rn:12,.0f} config-s/s  (wall {wn:.2f} s; target >= 100,000)")
     print(f"  2 joblib workers        : {prate:12,.0f} config-s/s  (wall {pwall:.2f} s; 1 numba thread each)")
     print(f"  NumPy core (previous)   : {rnp:12,.0f} config-s/s  ({dur_np:g} s run, wall {wnp:.2f} s) -> compiled "
-          f"{r1 / rnp:.1f}x on one thread, {rn / rnp:.1f}x on {nt}")
+          f"{r1 / rnp:.1f}x on one thread, {rn / rnp:.1f}x on {nt}; per CPU-second {c1 / cnp:.1f}x")
     print(f"  solve_ivp baseline      : {base:12,.1f} config-s/s  ({args.baseline_configs} configs, RK45 rtol 1e-6) "
           f"-> {rn / base:,.0f}x")
     print(f"  Lyapunov RMS            : {ly_batch:12,.0f} evaluations/s batched ({ly_single:,.0f}/s one at a time "

@@ -60,30 +60,37 @@ def _bin(edges, v, e0, inv_de):
 
 
 @njit(cache=True, inline="always")
-def _acc_lanes(w, b0, L, fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges, e0, inv_de):
-    """Add one sample of wheel ``w`` for members ``b0 .. b0+L-1`` (rows of length >= L)."""
-    st = static[w, b0:b0 + L]
-    s0, s1, s2, s3 = s[0, w, b0:b0 + L], s[1, w, b0:b0 + L], s[2, w, b0:b0 + L], s[3, w, b0:b0 + L]
-    q0, q1, q2, q3 = ss[0, w, b0:b0 + L], ss[1, w, b0:b0 + L], ss[2, w, b0:b0 + L], ss[3, w, b0:b0 + L]
-    lf, pk = lift[w, b0:b0 + L], peak[w, b0:b0 + L]
+def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de):
+    """Add one sample of wheel ``w`` for members ``b0 .. b0+L-1``: tyre load, body
+    acceleration, travel and damper velocity are ``src[t, rows[q, w], j]`` (lane j).
+    One loop per quantity (distinct arrays: the loops vectorise); plain indexing (a
+    slice would cost a reference count)."""
+    rf, ra, rtr, rv = rows[0, w], rows[1, w], rows[2, w], rows[3, w]
     for j in range(L):
-        fzd = fz[j] - st[j]
-        s0[j] += fzd
-        q0[j] += fzd * fzd
-        a = acc[j]
-        s1[j] += a
-        q1[j] += a * a
-        t = travel[j]
-        s2[j] += t
-        q2[j] += t * t
-        v = vel[j]
-        s3[j] += v
-        q3[j] += v * v
-        lf[j] += 1.0 if fz[j] <= 0.0 else 0.0
-        at = abs(t)
-        pk[j] = at if at > pk[j] else pk[j]
+        b = b0 + j
+        fzd = src[t, rf, j] - static[w, b]
+        s[0, w, b] += fzd
+        ss[0, w, b] += fzd * fzd
     for j in range(L):
-        hist[w, b0 + j, _bin(edges, vel[j], e0, inv_de)] += 1.0
+        b = b0 + j
+        a = src[t, ra, j]
+        s[1, w, b] += a
+        ss[1, w, b] += a * a
+    for j in range(L):
+        b = b0 + j
+        tr = src[t, rtr, j]
+        s[2, w, b] += tr
+        ss[2, w, b] += tr * tr
+        at = abs(tr)
+        peak[w, b] = at if at > peak[w, b] else peak[w, b]
+    for j in range(L):
+        b = b0 + j
+        v = src[t, rv, j]
+        s[3, w, b] += v
+        ss[3, w, b] += v * v
+        lift[w, b] += 1.0 if src[t, rf, j] <= 0.0 else 0.0
+    for j in range(L):
+        hist[w, b0 + j, _bin(edges, src[t, rv, j], e0, inv_de)] += 1.0
 
 
 @njit(cache=True)
@@ -91,14 +98,17 @@ def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges
     """Ride accumulator over arrays (T, nw, B) (:meth:`models.metrics.RideAccumulator.add`):
     the per-sample rule of the stepping core's loop, :func:`_acc_lanes`."""
     T, nw, B = fz.shape
-    nblk = max(1, min(B, (B + 63) // 64))
-    for blk in range(nblk):
-        b0 = (blk * B) // nblk
-        b1 = ((blk + 1) * B) // nblk
-        for t in range(T):
-            for w in range(nw):
-                _acc_lanes(w, b0, b1 - b0, fz[t, w, b0:b1], acc[t, w, b0:b1], travel[t, w, b0:b1],
-                           vel[t, w, b0:b1], static, s, ss, lift, peak, hist, edges, e0, inv_de)
+    src = np.empty((1, 4 * nw, B))
+    rows = np.arange(4 * nw).reshape(4, nw)
+    for t in range(T):
+        for w in range(nw):
+            for b in range(B):
+                src[0, w, b] = fz[t, w, b]
+                src[0, nw + w, b] = acc[t, w, b]
+                src[0, 2 * nw + w, b] = travel[t, w, b]
+                src[0, 3 * nw + w, b] = vel[t, w, b]
+        for w in range(nw):
+            _acc_lanes(w, 0, B, src, 0, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de)
 
 
 @njit(cache=True)
@@ -284,7 +294,8 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
     ze = np.empty((K + 3 * nc, L))  # [x, u, r, v, fz >= 0, alpha]
     xn = np.empty((n, L))
     va = np.empty((2 * nc, L))
-    y = np.empty((p, L))
+    y3 = np.empty((1, p, L))
+    y = y3[0]
     xa = np.empty(L)
     fd = np.empty(L)
     rs = np.empty(L)
@@ -409,8 +420,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                         Y[t, o, b0 + j] = y[o, j]
             if acc_on and k >= acc_from:
                 for w in range(nw):
-                    _acc_lanes(w, b0, L, y[acc_cols[0, w]], y[acc_cols[1, w]], y[acc_cols[2, w]],
-                               y[acc_cols[3, w]], static, s, ss, lift, peak, hist, edges, e0, inv_de)
+                    _acc_lanes(w, b0, L, y3, 0, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de)
         # the step
         if dense_m:
             np.dot(Md, ze[:K], xn)
@@ -465,7 +475,11 @@ def step_chunk(x, U, k0, T, n_blocks,
     """
     B = x.shape[1]
     for blk in prange(n_blocks):
-        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md,
+                             dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
+                             has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls,
+                             ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from,
+                             acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
 
 
 @njit(cache=True)
@@ -482,4 +496,8 @@ def step_chunk_serial(x, U, k0, T, n_blocks,
     """:func:`step_chunk` in the calling thread (small batches: no parallel region to wait on)."""
     B = x.shape[1]
     for blk in range(n_blocks):
-        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)
+        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv, Md,
+                             dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
+                             has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls,
+                             ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y, acc_on, acc_from,
+                             acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de, limit)

@@ -227,7 +227,8 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
         ``on_chunk(k0, Y)`` with ``Y`` (T, p, batch) the outputs at the start of steps
         ``k0 .. k0+T-1``.
     sums, sum_cols, sum_from : optional
-        Ride accumulator (:class:`models.metrics.RideAccumulator`) fed inside the loop from output rows ``sum_cols`` (4, nw) (tyre
+        Ride accumulator (:class:`models.metrics.RideAccumulator`) fed inside the loop
+        from output rows ``sum_cols`` (4, nw) (tyre
         load, body acceleration, travel, damper velocity) for steps >= ``sum_from``.
     chunk : int
         Steps between divergence checks (fewer when the output buffer would exceed
