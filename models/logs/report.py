@@ -106,13 +106,29 @@ def show(source, channel_map=None, vehicle=None, knee=None, segment: dict | None
                                                     "polyorder": polyorder}, "dampers": dampers}
     if veh is not None:
         derived = {}
-        if len(velocities) == 4 and veh.front is not None and veh.rear is not None:
+        geometry = veh.front is not None and veh.rear is not None and all(
+            x is not None for x in (veh.wheelbase, veh.front.track, veh.rear.track))
+        if len(velocities) == 4 and geometry:
             pos = {c: np.where(sel, log.get(f"damper_{c}"), np.nan) for c in CORNERS}
             hpr = heave_pitch_roll(pos, {"front": veh.front.motion_ratio, "rear": veh.rear.motion_ratio},
                                    veh.wheelbase, veh.front.track, veh.rear.track)
             derived.update({"heave_rms_m": _rms(hpr["heave"] - np.nanmean(hpr["heave"])),
                             "pitch_rms_rad": _rms(hpr["pitch"] - np.nanmean(hpr["pitch"])),
                             "roll_rms_rad": _rms(hpr["roll"] - np.nanmean(hpr["roll"]))})
+        try:
+            from damperopt.models.logs.channels import wheel_loads
+
+            pos = {c: np.where(sel, log.get(f"damper_{c}"), np.nan) for c in velocities}
+            loads = wheel_loads(pos, velocities, veh)
+        except InputError as exc:  # a vehicle without the keys the estimate needs: say so, keep the rest
+            derived["wheel_load"] = {"not_estimated": str(exc)}
+        else:
+            derived["wheel_load"] = {}
+            for c, fz in loads.items():
+                f = fz[np.isfinite(fz)]
+                if f.size:
+                    derived["wheel_load"][c] = {"mean_n": float(np.mean(f)), "rms_n": float(np.std(f)),
+                                                "dlc": float(np.std(f) / np.mean(f))}
         if all(log.has(k) for k in ("speed", "yaw_rate", "steering_wheel_angle")) and veh.wheelbase and veh.steering_ratio:
             us = understeer(log.get("speed")[sel], log.get("yaw_rate")[sel], log.get("steering_wheel_angle")[sel],
                             veh.wheelbase, veh.steering_ratio)

@@ -35,6 +35,9 @@ def test_show_json(log_file, capsys, tmp_path):
     assert sum(d["histogram"]["fraction"]) == pytest.approx(1.0)
     assert out["log"]["format"] == "motec" and out["log"]["rate_hz"] == 500.0
     assert (tmp_path / "histogram_FL.png").stat().st_size > 1000
+    wl = out["derived"]["wheel_load"]["FL"]
+    assert 0.0 < wl["dlc"] < 1.0 and wl["mean_n"] == pytest.approx((69.95 + 8.5) * 9.80665, rel=0.02)
+    assert out["derived"]["heave_rms_m"] > 0
 
 
 def test_road_writes_a_spec_a_job_can_use(log_file, tmp_path, capsys):

@@ -87,7 +87,11 @@ def run_show(args: argparse.Namespace) -> int:
         print(f"damper {c}: v_rms {1e3 * d['velocity_rms_m_s']:6.1f} mm/s, knee {1e3 * d['knee_m_s'][0]:g}/"
               f"{1e3 * d['knee_m_s'][1]:g} mm/s: {_shares_line(d['shares'])}")
     for k, v in (out.get("derived") or {}).items():
-        if v is not None:
+        if k == "wheel_load":
+            for c, d in v.items():
+                print(f"wheel load {c}: {d}" if c == "not_estimated" else
+                      f"wheel load {c}: mean {d['mean_n']:.0f} N, rms {d['rms_n']:.0f} N, DLC {d['dlc']:.3f}")
+        elif v is not None:
             print(f"{k}: {v:.4g}")
     return 0
 
