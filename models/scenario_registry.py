@@ -128,7 +128,7 @@ class ScenarioKind:
 
     kind: str
     family: str
-    spec: type
+    spec: type[Spec]
     runner: Runner
     simulate: Callable | None = None
     metrics: tuple[str, ...] = RIDE_METRICS + (HISTOGRAM,)
@@ -164,7 +164,9 @@ def _run_full(vehicles, spec, model: str, axles: Sequence[str], traces: bool) ->
     of the two directions (the wheels keep their names, so the outer wheel of one
     direction is the inner of the other), and it slid if either direction did.
     """
-    out = KINDS[(spec.kind, "full")].simulate(vehicles, spec, traces)
+    simulate = KINDS[(spec.kind, "full")].simulate
+    assert simulate is not None  # every full-car kind registers its model runner
+    out = simulate(vehicles, spec, traces)
     runs = list(out.values()) if isinstance(out, dict) else [out]
     wheels = _wheels_of(axles)
     metrics = {k: np.mean([[[m[w][k] for w in wheels] for m in r] for r in runs], axis=0) for k in RIDE_METRICS}

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+import pydantic
 
 from damperopt.models import scenario_registry as registry
 from damperopt.models.dampers import DualRateDamper, FourWayDamper, LinearDamper, parse_damper, to_dual_rate, to_four_way
@@ -31,7 +32,7 @@ from damperopt.errors import InputError
 __all__ = ["Problem", "problems_for", "searched_damper", "vehicle_with", "vehicles_for", "scenario_batch", "make_simulate",
            "evaluate_vehicles", "evaluate_json", "evaluator_json", "violations"]
 
-_MODEL_CLASS = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
+_MODEL_CLASS: dict[str, type[pydantic.BaseModel]] = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
 
 
 @dataclass(frozen=True)
@@ -143,11 +144,11 @@ def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job,
 
 
 def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
-                vehicles: Sequence[Vehicle]) -> list[tuple[float, str]]:
+                vehicles: Sequence[Vehicle]) -> list[tuple[float, str | None]]:
     """(normalised excess, what) per vehicle for the job's constraints on one scenario's results."""
     n = len(vehicles)
     excess = np.zeros(n)
-    what = [None] * n
+    what: list[str | None] = [None] * n
     cons = job.constraints
 
     def add(ex, label):
@@ -173,11 +174,11 @@ def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
     if scenario.role == "constraint" and res.step_steer is not None:
         from damperopt.optimizer.jobs import StepSteerLimits
 
-        lim = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
+        limits = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
         ss = res.step_steer
         for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
             for metric in ("overshoot", "response_time", "settling_time"):
-                limit = getattr(lim, f"{key}_{metric}")
+                limit = getattr(limits, f"{key}_{metric}")
                 add(np.asarray(ss[resp][metric], float) / limit - 1.0, f"{scenario.name}: {resp} {metric}")
     return list(zip(excess, what))
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 import pydantic
 from pydantic import Field, field_validator, model_validator
@@ -60,6 +60,8 @@ class _JobKeys(Spec):
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
     role: Literal["objective", "constraint"] = "objective"
     weight: float = Field(1.0, gt=0)
+    if TYPE_CHECKING:  # every job scenario class has its kind's spec fields, ``kind`` among them
+        kind: str
 
     def scenario_data(self) -> dict:
         """The scenario spec without the job's keys (name, role, weight)."""
@@ -74,8 +76,11 @@ def _job_scenario_class(spec: type) -> type:
 
 #: Kind -> its job scenario class (each a subclass of the kind's spec class).
 JOB_SCENARIO_CLASSES: dict[str, type] = {kind: _job_scenario_class(spec) for kind, spec in registry.SPECS.items()}
-#: One scenario of a job: the spec of its kind (discriminated on ``kind``), with name, role and weight.
-JobScenario = Annotated[Union[tuple(JOB_SCENARIO_CLASSES.values())], Field(discriminator="kind")]  # type: ignore[valid-type]
+if TYPE_CHECKING:  # every member of the union is a _JobKeys (and its kind's spec)
+    JobScenario = _JobKeys
+else:
+    #: One scenario of a job: the spec of its kind (discriminated on ``kind``), with name, role and weight.
+    JobScenario = Annotated[Union[tuple(JOB_SCENARIO_CLASSES.values())], Field(discriminator="kind")]
 
 
 def check_scenario_kind(data: Any, model: Any, where: str) -> None:

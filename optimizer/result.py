@@ -120,7 +120,7 @@ class AxleWindowResult(pydantic.BaseModel):
     model_config = ConfigDict(extra="allow", frozen=True,
                               json_schema_extra={"propertyNames": {"enum": [
                                   *WINDOW_QUANTITIES, "damping_ratio", "critical_damping", "bound_by"]}})
-    __pydantic_extra__: dict[str, Range]  # type: ignore[assignment]
+    __pydantic_extra__: dict[str, Range]
 
     damping_ratio: dict[str, Range] | None = Field(None, exclude_if=lambda v: v is None,
                                                    description="coefficient ranges over C_crit [-]")

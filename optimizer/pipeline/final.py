@@ -50,8 +50,9 @@ def final_batch(ctx: RunContext, optima: JobOptima) -> FinalRuns:
     """Simulate the baseline, the recommendation and each scenario's optimum on every scenario."""
     searched = list(ctx.job.search.axles)
     model = ctx.job.search.damper_model
-    rec = vehicle_with(ctx.base, {a: optima.optimum[a] for a in searched}, model)
-    scen = tuple(vehicle_with(ctx.base, optima.scenario_optima[s.name], model) for s in ctx.objectives)
+    rec = vehicle_with(ctx.base, {a: dict(optima.optimum[a]) for a in searched}, model)
+    scen = tuple(vehicle_with(ctx.base, {a: dict(v) for a, v in optima.scenario_optima[s.name].items()}, model)
+                 for s in ctx.objectives)
     ev, runs = evaluator_json(ctx.job, ctx.memory)([ctx.base, rec, *scen], searched, traces=True)
     return FinalRuns(rec, scen, ev.objectives, tuple(runs))
 

@@ -55,6 +55,7 @@ def refine(ctx: RunContext, s: Searched, optima: Optima, lines: Lines) -> Optima
     if ctx.job.search.method != "grid":
         return optima
     names = [sc.name for sc in ctx.objectives]
+    assert lines.weighted_vertex is not None  # interval_lines gives it for a grid search
     cand = np.array([lines.vertices[n] for n in names] + [lines.weighted_vertex])
     F, V, _ = s.evaluator(cand)
     xs = dict(optima.scenario)

@@ -101,12 +101,12 @@ def collect(ctx: RunContext, results: Sequence[ProblemResult]) -> JobOptima:
     for r in results:
         for a, vals in r.optimum.items():
             optimum[a].update(vals)
-        for n, by_axle in r.scenario_optima.items():
-            for a, vals in by_axle.items():
+        for n, opt_by_axle in r.scenario_optima.items():
+            for a, vals in opt_by_axle.items():
                 per_sc[n].setdefault(a, {}).update(vals)
-        for n, by_axle in r.intervals.items():
-            for a, vals in by_axle.items():
-                intervals[n].setdefault(a, {}).update(vals)
+        for n, int_by_axle in r.intervals.items():
+            for a, ranges in int_by_axle.items():
+                intervals[n].setdefault(a, {}).update(ranges)
         for p, by_sc in r.lines.items():
             lines.setdefault(p, {}).update(by_sc)
         wins.update(r.windows)

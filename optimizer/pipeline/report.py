@@ -37,7 +37,7 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     ax = getattr(base, axle)
     win = optima.windows[axle]
     params = win.params
-    fixed_damper = searched_damper(ax.damper, model, optima.optimum[axle], f"vehicle.{axle}.damper")
+    fixed_damper = searched_damper(ax.damper, model, dict(optima.optimum[axle]), f"vehicle.{axle}.damper")
     fixed = fixed_damper.model_dump()
     c_crit = float(critical_damping(ax.spring_rate, corner_sprung_mass(base, axle)))
     out: dict = {p: [float(v[0]), float(v[1])] for p, v in params.items()}
@@ -53,7 +53,7 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     out["critical_damping"] = c_crit
     out["bound_by"] = win.bound_by
     revalving = axle_revalving(
-        axle, fixed_damper, {p: tuple(v) for p, v in params.items()}, ctx.job.revalving.velocities,
+        axle, fixed_damper, {p: (v[0], v[1]) for p, v in params.items()}, ctx.job.revalving.velocities,
         current=ax.damper,
         header={"motion_ratio": ax.motion_ratio, "critical_damping_N_s_m": round(c_crit, 1),
                 "damping_ratio": out.get("damping_ratio"),
