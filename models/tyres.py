@@ -1,15 +1,20 @@
-"""Lateral tyre force: load-sensitive linear and simplified Magic Formula models.
+"""Lateral tyre force: load-sensitive linear and simplified Magic Formula models, and a
+property file's Magic Formula.
 
-Two models, selected by the ``tyre.lateral.model`` key of a vehicle file
-(spec/vehicle.md):
+Three models, selected by the ``tyre.lateral.model`` key of a vehicle file
+(docs/vehicle-file.md):
 
 ``linear``
     ``Fy = C_alpha(Fz) alpha``.
 ``magic_formula_simple``
     ``Fy = D sin(C atan(B alpha))`` (Pacejka's Magic Formula with E = 0, no
     shifts), ``D = mu(Fz) Fz``, ``B C D = C_alpha(Fz)``.
+``tir``
+    The pure lateral force of a ``.tir`` property file at zero camber and slip ratio
+    (:func:`models.magic_formula.lateral_packed`; written by the vehicle reader for a
+    ``tyre.model: tir`` tyre without ``lateral``, docs/tyres.md).
 
-Both are load sensitive through
+The first two are load sensitive through
 
 .. math::
     dfz = (F_z - F_{z0}) / F_{z0},\\qquad
