@@ -24,7 +24,8 @@ x forward, y left, z up):
 - **Wheel load** [N]: static corner load (corner sprung mass + unsprung mass) g, plus at
   the wheel the spring force k (x - x_ref) / MR, the damper force F(v)/MR of the vehicle's
   damper law and the anti-roll bar's +-K_arb (w_R - w_L) / t^2. Unsprung inertia and tyre
-  damping are neglected; aero load is seen through the springs only relative to the reference.
+  damping are neglected; the reference position is by default the record's equilibrium
+  (mean spring + damper force zero: the mean load is the static load).
 - **Understeer** [rad/s]: the steady-state bicycle yaw rate at the logged speed and steer,
   r_ss = v delta / (L + K v^2) with delta = steering-wheel angle / steering ratio and the
   understeer gradient K [rad/(m/s^2)] (0: the neutral-steer reference), minus the logged yaw
@@ -208,7 +209,7 @@ def heave_pitch_roll(positions: dict, motion_ratio: dict, wheelbase: float, trac
     return {"heave": heave, "pitch": pitch, "roll": roll}
 
 
-def wheel_loads(positions: dict, velocities: dict, vehicle, reference="median") -> dict:
+def wheel_loads(positions: dict, velocities: dict, vehicle, reference="equilibrium") -> dict:
     """Vertical wheel-load estimate [N] per corner (module doc).
 
     Parameters
@@ -217,28 +218,47 @@ def wheel_loads(positions: dict, velocities: dict, vehicle, reference="median") 
         Corner (``FL``...) -> damper position [m] and velocity [m/s]; corners missing
         from either are skipped (the anti-roll bar term needs both corners of an axle).
     vehicle : Vehicle
+    reference : ``"equilibrium"``, ``"median"``, ``"start"``, float or dict
+        Damper position [m] at the static load. ``equilibrium`` (default): the position at
+        which the mean spring plus damper force over the record is zero,
+        ``mean(x) + mean(F(v)) / k``, so that the mean load is the static load (right for a
+        straight-line run; an asymmetric damper's jacking then shows in the position, not
+        in the load). Give the positions at rest (a dict per corner) for logs with steady
+        load transfer (a skidpad).
     """
     from damperopt.models.dampers import DamperBatch
     from damperopt.models.ride import G_ACC
     from damperopt.models.vehicle import corner_sprung_mass, require_fields
 
     out = {}
-    rel = {c: np.asarray(positions[c], float) - _reference(np.asarray(positions[c], float), reference)
-           for c in positions}
+    forces, rel = {}, {}
     for c in CORNERS:
         if c not in positions or c not in velocities:
+            continue
+        ax = getattr(vehicle, "front" if c[0] == "F" else "rear")
+        v = np.asarray(velocities[c], float)
+        fd = np.full(v.shape, np.nan)
+        ok = np.isfinite(v)
+        fd[ok] = np.asarray(DamperBatch.from_specs([ax.damper]).force(v[ok][None, :]), float).reshape(-1)
+        forces[c] = fd
+        x = np.asarray(positions[c], float)
+        if isinstance(reference, dict):
+            ref = float(reference[c])
+        elif reference == "equilibrium":
+            both = np.isfinite(x) & np.isfinite(fd)
+            ref = float(np.mean(x[both]) + np.mean(fd[both]) / ax.spring_rate)
+        else:
+            ref = _reference(x, reference)
+        rel[c] = x - ref
+    for c in CORNERS:
+        if c not in rel:
             continue
         axle = "front" if c[0] == "F" else "rear"
         require_fields(vehicle, [f"{axle}.unsprung_mass"], "the wheel-load estimate")
         ax = getattr(vehicle, axle)
         mr = ax.motion_ratio
         static = (corner_sprung_mass(vehicle, axle) + ax.unsprung_mass) * G_ACC
-        damper = DamperBatch.from_specs([ax.damper])
-        v = np.asarray(velocities[c], float)
-        fd = np.full(v.shape, np.nan)
-        ok = np.isfinite(v)
-        fd[ok] = np.asarray(damper.force(v[ok][None, :]), float).reshape(-1)
-        fz = static + ax.spring_rate * rel[c] / mr + fd / mr
+        fz = static + ax.spring_rate * rel[c] / mr + forces[c] / mr
         other = c[0] + ("R" if c[1] == "L" else "L")
         if ax.anti_roll_stiffness > 0 and other in rel:
             require_fields(vehicle, [f"{axle}.track"], "the anti-roll bar term of the wheel-load estimate")

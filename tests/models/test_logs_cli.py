@@ -36,7 +36,7 @@ def test_show_json(log_file, capsys, tmp_path):
     assert out["log"]["format"] == "motec" and out["log"]["rate_hz"] == 500.0
     assert (tmp_path / "histogram_FL.png").stat().st_size > 1000
     wl = out["derived"]["wheel_load"]["FL"]
-    assert 0.0 < wl["dlc"] < 1.0 and wl["mean_n"] == pytest.approx((69.95 + 8.5) * 9.80665, rel=0.02)
+    assert 0.0 < wl["dlc"] < 1.0 and wl["mean_n"] == pytest.approx((69.95 + 8.5) * 9.80665, rel=1e-6)
     assert out["derived"]["heave_rms_m"] > 0
 
 
