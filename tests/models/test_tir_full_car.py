@@ -83,3 +83,20 @@ def test_compiled_loop_applies_the_magic_formula_and_the_bicycle_gain(car_doc):
     Cf, Cr = (2 * abs(float(mf.cornering_stiffness(t, fz))) for fz in (fzf, fzr))
     K = m_f / Cf - m_r / Cr
     assert r_ss / delta == pytest.approx(u / (L + K * u**2), rel=0.02)
+
+
+def test_quasi_static_cornering_with_the_magic_formula(car_doc):
+    """Small lateral acceleration: axle slip angle = axle force / (2 |Kya(Fz_static)|) (2 %);
+    past the tyres' friction the steady state is refused."""
+    from damperopt.models.handling import steady_state_cornering
+
+    v = load_vehicle(car_doc)
+    t = read_tir(TIR)
+    car = full_car_from_vehicle(v, 10.0)
+    r = steady_state_cornering(car, 2.0, 1 / 8.0)
+    fz0 = car.p["fz0"][0]
+    for k, (i, j) in enumerate(((0, 1), (2, 3))):
+        c = abs(float(mf.cornering_stiffness(t, fz0[i]))) + abs(float(mf.cornering_stiffness(t, fz0[j])))
+        assert r["slip_angle"][k] == pytest.approx(r["axle_force"][k] / c, rel=0.02)
+    assert r["holds"]
+    assert not steady_state_cornering(car, 25.0, 1 / 8.0)["holds"]  # 2.5 g: beyond peak mu ~1.6
