@@ -17,7 +17,7 @@ from damperopt.models.logs.channels import (POLYORDER, WINDOW_MS, damper_velocit
 from damperopt.models.logs.log import Log, load_log
 from damperopt.models.logs.validation import DEFAULT_KNEE, axle_knee
 
-__all__ = ["show", "compare", "road", "parse_range", "plot_histograms"]
+__all__ = ["show", "compare", "road", "parse_range", "plot_histograms", "plot_road"]
 
 
 def parse_range(text: str | None, name: str):
@@ -214,3 +214,34 @@ def plot_histograms(result: dict, folder) -> list[Path]:
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def plot_road(estimate, path) -> Path:
+    """The binned road PSD of an identification, the fitted line and the ISO 8608 class limits (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from damperopt.roads.iso8608 import CLASSES, psd
+
+    path = Path(path)
+    n = np.array(estimate.points["n"])
+    nn = np.geomspace(estimate.band_n[0], estimate.band_n[1], 50)
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    for name, rc in CLASSES.items():
+        if rc.upper is not None:
+            ax.loglog(nn, psd(nn, rc.upper, 2.0), color="0.85", lw=0.8, zorder=0)
+        ax.text(nn[-1] * 1.03, psd(nn[-1], rc.mean, 2.0), name, color="0.6", fontsize=8, va="center")
+    ax.loglog(n, estimate.points["gd"], "o", ms=4, color="C0", label="log, inverted through the quarter car")
+    (g0, g1), (w0, w1) = estimate.gd_n0_interval, estimate.waviness_interval
+    ax.loglog(nn, psd(nn, estimate.gd_n0, estimate.waviness), color="C3",
+              label=f"fit Gd(n0) = {estimate.gd_n0:.3g} m³ ({g0:.3g}..{g1:.3g}), w = {estimate.waviness:.2f} "
+                    f"({w0:.2f}..{w1:.2f})")
+    ax.set_xlabel("spatial frequency n [cycles/m]")
+    ax.set_ylabel("Gd(n) [m³]")
+    ax.set_ylim(min(estimate.points["gd"]) / 5, max(estimate.points["gd"]) * 5)
+    ax.legend(fontsize=8)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path

@@ -42,7 +42,9 @@ def test_show_json(log_file, capsys, tmp_path):
 
 def test_road_writes_a_spec_a_job_can_use(log_file, tmp_path, capsys):
     out = tmp_path / "road.yaml"
-    assert main(["log", "road", str(log_file), VEHICLE, "--out", str(out), "--speed", "10:"]) == 0
+    png = tmp_path / "psd.png"
+    assert main(["log", "road", str(log_file), VEHICLE, "--out", str(out), "--speed", "10:", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 1000
     assert "Gd(n0)" in capsys.readouterr().out
     text = out.read_text()
     assert "interval" in text  # beside the values, as comments

@@ -45,6 +45,7 @@ def add_parser(sub) -> None:
     _common(road, vehicle_positional=True)
     road.add_argument("--out", metavar="road.yaml", required=True, help="road spec to write")
     road.add_argument("--band", metavar="F0:F1", default="1:25", help="temporal band of the fit [Hz] (default 1:25)")
+    road.add_argument("--plot", metavar="psd.png", help="write the identified PSD, the fit and the ISO classes")
     road.set_defaults(func=run_road)
 
 
@@ -123,6 +124,10 @@ def run_road(args: argparse.Namespace) -> int:
     est = road(args.log, args.vehicle, channel_map=args.map, segment=_segment(args),
                band_hz=parse_range(args.band, "band"), window_ms=args.window_ms)
     Path(args.out).write_text(est.to_yaml(Path(args.log).name), encoding="utf-8")
+    if args.plot:
+        from damperopt.models.logs.report import plot_road
+
+        plot_road(est, args.plot)
     if args.json:
         _dump(est.to_dict())
     else:
