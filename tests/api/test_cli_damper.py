@@ -18,7 +18,7 @@ def test_show_json(capsys):
     assert main(["damper", "show", str(VEHICLE), "--axle", "front", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     front = out["axles"]["front"]
-    # URE05e C_crit 4131 N s/m (seed 002 eq. 2.6), rounded in the source
+    # URE05e C_crit 4131 N s/m (S. van Rijk, URE05e damper study, TU Eindhoven 2010, eq. 2.6), rounded there
     assert front["critical_damping_n_s_m"] == pytest.approx(4131, abs=0.5)
     assert front["zeta"]["low_speed_rebound"] == pytest.approx(3900 / front["critical_damping_n_s_m"])
     assert front["zeta"]["high_speed_compression"] == pytest.approx(0.363, abs=1e-3)
