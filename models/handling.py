@@ -20,9 +20,10 @@ taken over the next ``duration`` seconds. It holds the radius with the computed
 steady-state steer (:func:`steady_state_cornering`) plus a small path feedback
 (:data:`SKIDPAD_FEEDBACK`). ``direction: both`` runs clockwise and
 counterclockwise and reports both. A skidpad the tyres cannot hold is not an
-error: the result has ``slid: true`` and says why (a run that diverges, raising
-:class:`~damperopt.errors.SimulationDiverged`, left the circle: every member of its
-batch slid, and its metrics are NaN).
+error: the result has ``slid: true`` and says why. A run that diverges (the core
+raises :class:`~damperopt.errors.SimulationDiverged`) left the circle: the batch's
+members are then run one by one, and each member that diverges alone slid, with NaN
+metrics; the others keep their own results.
 
 The specs are registered, with their runners, in :mod:`models.scenario_registry`.
 """
@@ -343,6 +344,8 @@ def _skidpad_one(vs, spec: Skidpad, direction: str, radius: float, speed: float)
         simulate_full_car(car, h, road_velocity=rv, steer_rate=steer_rate, path_rate=path_rate, steps=steps,
                           keep=(), on_outputs=win, limit=1.0e6)
     except SimulationDiverged as exc:
+        if len(vs) > 1:  # which members left the circle: each alone (a member's run does not depend on its batch)
+            return [_skidpad_one([v], spec, direction, radius, speed)[0] for v in vs]
         slid_msg = f"the simulation left the circle and diverged ({exc})"
     out = []
     for b in range(car.batch):

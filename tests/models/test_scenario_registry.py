@@ -100,22 +100,38 @@ SKIDPAD = {"kind": "skidpad", "radius": 8.3, "speed": 10.0, "direction": "both",
 
 
 def test_a_skidpad_that_diverges_slid_by_the_exception_type(monkeypatch):
-    """The core raises SimulationDiverged: every member of the batch slid, metrics NaN; the
-    slide is a field of the run (ScenarioRun.slid) and makes the run infeasible."""
-    def diverge(*a, **k):
-        raise SimulationDiverged("state unbounded before t = 0.3 s with step = 0.001 s", time=0.3, step=0.001)
+    """The core raises SimulationDiverged for any batch holding the c = 5000 N s/m car: that
+    member alone slid (NaN metrics), the other keeps the result it has alone; the slide is a
+    field of the run (ScenarioRun.slid)."""
+    real_car, real_sim = H.full_car_from_vehicle, H.simulate_full_car
+    dampers: dict = {}  # id(car) -> the front damper coefficient of each member
 
-    monkeypatch.setattr(H, "simulate_full_car", diverge)
+    def car_of(vs, *a, **k):
+        car = real_car(vs, *a, **k)
+        dampers[id(car)] = [v.front.damper.c for v in vs]
+        return car
+
+    def diverge_with_stiff(car, *a, **k):
+        calls.append(car.batch)
+        if max(dampers[id(car)]) > 4000:
+            raise SimulationDiverged("state unbounded before t = 0.3 s with step = 0.001 s", time=0.3, step=0.001)
+        return real_sim(car, *a, **k)
+
+    calls: list = []
+    monkeypatch.setattr(H, "full_car_from_vehicle", car_of)
+    monkeypatch.setattr(H, "simulate_full_car", diverge_with_stiff)
     vs = _vehicles()
-    spec = reg.parse_for(SKIDPAD, "full")
-    direct = H.skidpad(vs, spec)
-    for d in ("clockwise", "counterclockwise"):
-        for m in direct[d]:
-            assert m["slid"] is True and "diverged" in m["slid_reason"]
-            assert np.isnan(m["FL"]["fz_dlc"]) and np.isnan(m["handling"]["yaw_rate_mean"])
-    run = reg.run(vs, spec, "full", ("front",))
-    assert run.slid.tolist() == [True, True]
-    assert run.wheels == ("FL", "FR") and np.all(np.isnan(run["fz_dlc"]))
+    spec = reg.parse_for({**SKIDPAD, "direction": "clockwise"}, "full")
+    soft_alone = H.skidpad(vs[:1], spec)["clockwise"][0]
+    calls.clear()
+    both = H.skidpad(vs, spec)["clockwise"]
+    assert calls[0] == 2 and calls[1:] == [1, 1]  # the batch, then each member alone
+    assert both[1]["slid"] is True and "diverged" in both[1]["slid_reason"]
+    assert np.isnan(both[1]["FL"]["fz_dlc"]) and np.isnan(both[1]["handling"]["yaw_rate_mean"])
+    assert both[0]["FL"]["fz_dlc"] == soft_alone["FL"]["fz_dlc"] and both[0]["slid"] == soft_alone["slid"]
+    run = reg.run(vs, reg.parse_for(SKIDPAD, "full"), "full", ("front",))
+    assert run.slid.tolist() == [soft_alone["slid"], True]
+    assert run.wheels == ("FL", "FR") and np.all(np.isnan(run["fz_dlc"][1])) and np.all(np.isfinite(run["fz_dlc"][0]))
 
 
 def test_an_input_error_in_a_skidpad_is_not_a_slide(monkeypatch):
