@@ -6,9 +6,10 @@ on one uniform time grid:
 
 - The time channel must increase; repeated time stamps are dropped (reported); a
   step back in time is refused.
-- The grid rate is the nominal rate of the time channel: 1 / the mean of the time
-  steps within 0.5-1.5 of the median step (so jitter averages out and dropped samples
-  or gaps do not count), rounded to a whole hertz when within 1 %. The grid starts at the first time stamp; times
+- The grid rate is the nominal rate of the fastest channel: 1 / the mean of its own time
+  steps within 0.5-1.5 of its median step (so jitter averages out and dropped samples
+  or gaps do not count), rounded to a whole hertz when within 1 %. The jitter reported
+  is the largest channel's std/mean of its own steps outside gaps. The grid starts at the first time stamp; times
   are reported from 0.
 - Each channel is resampled from *its own* finite samples by linear interpolation, so
   a channel logged slower than the export rate (empty cells between its samples) and
@@ -98,6 +99,15 @@ def _find(raw: RawLog, channel: str, cmap: ChannelMap):
         except KeyError:
             continue
     return None, None
+
+
+def _regular_step(ts) -> float:
+    """Mean of the steps within 0.5-1.5 of the median step [s]: robust to jitter, dropped samples, gaps."""
+    d = np.diff(ts)
+    if d.size == 0:
+        return float("nan")
+    med = np.median(d)
+    return float(np.mean(d[(d >= 0.5 * med) & (d <= 1.5 * med)]))
 
 
 def _nominal_rate(dt_median: float) -> float:
@@ -214,9 +224,11 @@ def _build(raw: RawLog, cmap: ChannelMap, gap_factor: float) -> Log:
     t = t[keep]
     rows = rows[keep]
     d = np.diff(t)
-    med = np.median(d)
-    regular = d[(d >= 0.5 * med) & (d <= 1.5 * med)]
-    dt = float(np.mean(regular))  # the mean regular step: robust to jitter, dropped samples and gaps
+    # the grid step: the fastest channel's regular step (a channel's own time stamps; the
+    # time column itself when no other channel is found)
+    steps = [_regular_step(t[np.isfinite(v[rows])]) for v in si.values()] or [_regular_step(t)]
+    steps = [x for x in steps if np.isfinite(x)] or [_regular_step(t)]
+    dt = min(steps)
     rate = _nominal_rate(dt)
     span = float(t[-1] - t[0])
     if span * rate > 20 * t.size + 100:
@@ -225,8 +237,8 @@ def _build(raw: RawLog, cmap: ChannelMap, gap_factor: float) -> Log:
             f"{span * rate:.3g} samples: the log is mostly gaps; export one continuous run", field="time")
     n = int(np.floor(span * rate + 1e-9)) + 1
     grid = t[0] + np.arange(n) / rate
-    report.update(rows=int(t.size), rate_hz=rate, start_s=float(t[0]),
-                  jitter=float(np.std(d) / dt), largest_step_s=float(d.max()))
+    report.update(rows=int(t.size), rate_hz=rate, start_s=float(t[0]), largest_step_s=float(d.max()))
+    jitters = []
     channels = {}
     for channel, values in si.items():
         v = values[rows]
@@ -234,7 +246,11 @@ def _build(raw: RawLog, cmap: ChannelMap, gap_factor: float) -> Log:
         resampled, gaps, native = _resample(t[fin], v[fin], grid, gap_factor)
         channels[channel] = resampled
         entry = report["channels"][channel]
+        ds = np.diff(t[fin])
+        regular = ds[ds <= gap_factor * np.median(ds)] if ds.size else ds
+        jitters.append(float(np.std(regular) / np.mean(regular)) if regular.size else 0.0)
         entry.update(native_rate_hz=native, gaps=[[a - t[0], b - t[0]] for a, b in gaps],
                      gap_s=float(sum(b - a for a, b in gaps)),
                      valid_share=float(np.isfinite(resampled).mean()))
+    report["jitter"] = max(jitters) if jitters else float(np.std(d) / np.mean(d))
     return Log(grid - t[0], rate, channels, report, dict(raw.metadata))

@@ -18,6 +18,11 @@ follow them):
   the export rate have empty cells.
 - **Plain CSV**: one header row of names, units either in the name (``Damper FL [mm]``
   or ``Damper FL (mm)``) or in a second row of units; then numbers.
+- **ASAM MDF** (``.mf4``/``.mdf``, recognised by its ``MDF`` identification block) through
+  asammdf, the maintained reader, when it is installed (the ``mdf`` extra). Each channel
+  keeps its own time stamps: they are put on the union of all time stamps with NaN
+  where a channel has no sample (like a slow channel of an AiM export), and the units are
+  the file's.
 
 Comma, semicolon or tab separators are recognised from the first row; a semicolon or
 tab file may use decimal commas. Empty or non-numeric cells read as NaN.
@@ -37,7 +42,7 @@ from damperopt.errors import InputError
 
 __all__ = ["RawLog", "read_raw", "FORMATS"]
 
-FORMATS = ("motec", "aim", "csv")
+FORMATS = ("motec", "aim", "csv", "mdf")
 
 
 @dataclass(frozen=True)
@@ -138,12 +143,15 @@ def read_raw(source, name: str | None = None) -> RawLog:
         Missing or empty file, no channel-name row, no data rows.
     """
     if isinstance(source, (bytes, bytearray)):
-        text, label = _decode(bytes(source)), name or "<upload>"
+        data, label = bytes(source), name or "<upload>"
     else:
         p = Path(source)
         if not p.is_file():
             raise InputError(f"log = {str(p)!r}: file not found", field="log")
-        text, label = _decode(p.read_bytes()), str(p)
+        data, label = p.read_bytes(), str(p)
+    if data[:3] == b"MDF":
+        return _read_mdf(data, label)
+    text = _decode(data)
     lines = text.splitlines()
     first = next((ln for ln in lines if ln.strip()), None)
     if first is None:
@@ -219,3 +227,48 @@ def _read_plain(rows, label: str, decimal_comma: bool) -> RawLog:
     if not body:
         raise InputError(f"log {label}: no data rows", field="log")
     return RawLog("csv", {}, tuple(names), tuple(units), _matrix(body, len(names), decimal_comma), label)
+
+
+def _read_mdf(data: bytes, label: str) -> RawLog:
+    """An ASAM MDF file through asammdf (see the module doc)."""
+    try:
+        from asammdf import MDF
+    except ImportError:
+        raise InputError(f"log {label}: an MDF file; reading it needs asammdf (pip install 'damperopt[mdf]'), "
+                         "or export the log as CSV", field="log") from None
+    problem = None
+    try:
+        mdf = MDF(io.BytesIO(data))
+    except Exception as exc:  # noqa: BLE001 - asammdf raises many types for a broken file
+        problem = str(exc)
+    if problem is not None:
+        import gc
+
+        gc.collect()  # let the half-built reader go now, not during someone else's work
+        raise InputError(f"log {label}: not a readable MDF file: {problem}", field="log")
+    signals = []
+    seen = set()
+    for g, group in enumerate(mdf.groups):
+        master = mdf.masters_db.get(g)
+        for i, ch in enumerate(group.channels):
+            if i == master or not ch.name:
+                continue
+            sig = mdf.get(group=g, index=i)
+            v = np.asarray(sig.samples)
+            if v.ndim != 1 or v.dtype.kind not in "fiub" or sig.timestamps.size != v.size:
+                continue
+            nm = ch.name if ch.name not in seen else f"{ch.name} (group {g})"
+            seen.add(nm)
+            signals.append((nm, sig.unit or "", np.asarray(sig.timestamps, float), v.astype(float)))
+    if not signals:
+        raise InputError(f"log {label}: the MDF file has no numeric channel", field="log")
+    t = np.unique(np.concatenate([s[2] for s in signals]))
+    cols = [t]
+    for _, _, ts, v in signals:
+        col = np.full(t.size, np.nan)
+        col[np.searchsorted(t, ts)] = v
+        cols.append(col)
+    meta = {"start_time": str(mdf.header.start_time), "comment": str(mdf.header.comment or "")}
+    names = ("Time",) + tuple(s[0] for s in signals)
+    units = ("s",) + tuple(s[1] for s in signals)
+    return RawLog("mdf", meta, names, units, np.stack(cols, axis=1), label)
