@@ -88,7 +88,7 @@ def free_port() -> int:
 
 
 def job_children(job_id: str | None = None) -> list[int]:
-    """PIDs of live ``api.job_child`` processes (of one job, or all)."""
+    """PIDs of live ``damperopt.api.service.job_child`` processes (of one job, or all)."""
     pids = []
     for p in Path("/proc").iterdir():
         if not p.name.isdigit():
