@@ -187,18 +187,14 @@ class TyreLateral:
         """From a sequence of :class:`models.vehicle.LateralTyre` (one per wheel).
 
         ``sides`` ('left'/'right' per wheel) mirrors a ``tir`` tyre mounted on the side
-        other than the file's TYRESIDE (default: all on the file's side)."""
+        other than the one its file was measured on (default: all on that side)."""
         def arr(name, default=0.0):
             return np.array([default if getattr(s, name, None) is None else getattr(s, name) for s in specs], float)
         mfc = np.zeros((len(specs), PACK_SIZE))
         for i, s in enumerate(specs):
             if s.model == "tir":
-                from damperopt.models.magic_formula import pack_lateral
-                from damperopt.models.tir import read_tir
-
-                props = read_tir(s.file)
-                own = "right" if props.tyre_side.strip().lower() == "right" else "left"
-                mfc[i] = pack_lateral(props, 1.0 if sides is None or sides[i] == own else -1.0)
+                mfc[i] = s.packed
+                mfc[i, 1] = 1.0 if sides is None or sides[i] == s.measured_side else -1.0
         return cls(np.array([s.model == "linear" for s in specs]), arr("nominal_load"), arr("peak_friction"),
                    arr("friction_load_sensitivity"), arr("cornering_stiffness"),
                    arr("cornering_stiffness_load_sensitivity"), arr("shape_factor", 1.4),

@@ -88,13 +88,16 @@ class LateralTyre(Spec):
     """Lateral tyre model (handling scenarios only).
 
     ``tir`` is written by the reader of a ``tyre.model: tir`` tyre without ``lateral``:
-    the property file's pure lateral Magic Formula (zero camber and slip ratio, INFLPRES);
-    its other keys are then the MF's own values at FNOMIN, for information.
+    the property file's pure lateral Magic Formula (zero camber and slip ratio, INFLPRES)
+    as ``packed`` coefficients; its other keys are then the MF's own values at FNOMIN,
+    for information (the relaxation length is used).
     """
 
     model: Literal["magic_formula_simple", "linear", "tir"]
-    file: str | None = None
-    """Property file of model ``tir`` (absolute once read)."""
+    packed: list[float] | None = None
+    """Model ``tir``: :func:`models.magic_formula.pack_lateral` of the file (16 numbers)."""
+    measured_side: Literal["left", "right"] | None = None
+    """Model ``tir``: the side the file was measured on (TYRESIDE); the other side is mirrored."""
     nominal_load: Positive
     """Fz0 [N]"""
     peak_friction: Positive | None = None
@@ -114,25 +117,34 @@ class LateralTyre(Spec):
     def _mf_needs_peak(self) -> "LateralTyre":
         if self.model == "magic_formula_simple" and self.peak_friction is None:
             raise ValueError("peak_friction is required by model 'magic_formula_simple' (a value > 0)")
-        if (self.model == "tir") != (self.file is not None):
-            raise ValueError("'file' is required by model 'tir' and allowed only with it")
+        if self.model == "tir" and (self.packed is None or len(self.packed) != 16 or self.measured_side is None):
+            raise ValueError("model 'tir' is written by the reader of a tyre.model: tir tyre (packed: 16 numbers, "
+                             "measured_side); give tyre.model: tir and the file instead")
+        if self.model != "tir" and (self.packed is not None or self.measured_side is not None):
+            raise ValueError("'packed' and 'measured_side' are allowed only with model 'tir'")
         return self
 
 
 class Tyre(Spec):
     """Vertical (and optional lateral) tyre properties.
 
-    ``model: tir`` with ``file:`` (a TNO/MF-Tyre property file, relative to the vehicle
-    file): ``vertical_rate``, ``vertical_damping`` and ``radius`` the vehicle omits are taken
-    from the file (VERTICAL_STIFFNESS, VERTICAL_DAMPING, and the loaded radius at the
-    nominal load UNLOADED_RADIUS - FNOMIN / VERTICAL_STIFFNESS); values the vehicle states
-    win. See docs/tyres.md.
+    ``model: tir``: a TNO/MF-Tyre property file, given as ``file:`` (relative to the vehicle
+    file; read only when the vehicle itself is read from a file) or as its content ``tir:``
+    (inline vehicles, e.g. over HTTP: no server file is ever read for them). Reading puts
+    the content into ``tir`` (so a job's hash covers the file's content) and ``file``
+    becomes its absolute path (provenance). ``vertical_rate``, ``vertical_damping`` and
+    ``radius`` the vehicle omits are taken from the file (VERTICAL_STIFFNESS,
+    VERTICAL_DAMPING, and the loaded radius at the nominal load UNLOADED_RADIUS - FNOMIN /
+    VERTICAL_STIFFNESS); values the vehicle states win. Without ``lateral`` the file's
+    Magic Formula is the lateral law. See docs/tyres.md.
     """
 
     model: Literal["simple", "tir"] = "simple"
     """``simple`` (the values here) or ``tir`` (a property file fills what is omitted)."""
     file: str | None = None
-    """Property file of ``model: tir``; resolved to an absolute path when the vehicle is read."""
+    """Property file of ``model: tir`` (absolute once read; provenance)."""
+    tir: str | None = None
+    """Content of the property file of ``model: tir``."""
     radius: Length | None = None
     """Loaded radius, also the unsprung-mass CG height [m]."""
     vertical_rate: Stiffness
@@ -143,28 +155,51 @@ class Tyre(Spec):
 
     @pydantic.model_validator(mode="after")
     def _tir_needs_file(self) -> "Tyre":
-        if (self.model == "tir") != (self.file is not None):
-            raise ValueError("'file' (a .tir property file) is required by model 'tir' and allowed only with it")
+        if self.model == "tir" and self.tir is None:
+            raise ValueError("model 'tir' needs the property file: 'file' (a vehicle read from a file) or its "
+                             "content 'tir'")
+        if self.model != "tir" and (self.file is not None or self.tir is not None):
+            raise ValueError("'file' and 'tir' are allowed only with model 'tir'")
         return self
 
 
-def _resolve_tir_tyres(data: dict, base_dir: Path, prefix: str) -> dict:
-    """Fill the omitted vertical tyre values of ``model: tir`` tyres from their property files."""
-    from damperopt.models.tir import read_tir
+def _resolve_tir_tyres(data: dict, base_dir: Path | None, prefix: str) -> dict:
+    """Read the property files of ``model: tir`` tyres and fill what the vehicle omits.
+
+    A ``file`` is read (relative to ``base_dir``) only when ``base_dir`` is given, i.e.
+    for a vehicle read from a file; an inline vehicle must carry the content as ``tir``.
+    """
+    from damperopt.models.tir import parse_tir
 
     for axle in AXLES:
         raw = data.get(axle)
         tyre = raw.get("tyre") if isinstance(raw, dict) else None
-        if not (isinstance(tyre, dict) and tyre.get("model") == "tir" and isinstance(tyre.get("file"), str)):
+        if not (isinstance(tyre, dict) and tyre.get("model") == "tir"):
             continue
-        path = Path(tyre["file"])
-        path = path if path.is_absolute() else base_dir / path
+        tyre = dict(tyre)
+        field = f"{prefix}{axle}.tyre"
+        given = tyre.get("file")
+        if not isinstance(tyre.get("tir"), str):
+            if not isinstance(tyre.get("file"), str):
+                continue  # the schema names what is missing
+            if base_dir is None:
+                raise InputError(f"{field}.file = '{tyre['file']}': a property file is read only for a vehicle "
+                                 f"read from a file; give its content as {field}.tir", field=f"{field}.file")
+            path = Path(tyre["file"])
+            path = path if path.is_absolute() else base_dir / path
+            try:
+                tyre["tir"] = path.read_text(encoding="utf-8", errors="replace")
+            except OSError as exc:
+                raise InputError(f"{field}.file = '{tyre['file']}': cannot read the tyre property file: "
+                                 f"{exc.strerror or exc}", field=f"{field}.file") from None
+            tyre["file"] = str(path.resolve())
+        source = tyre["file"] if isinstance(tyre.get("file"), str) else f"{field}.tir"
         try:
-            props = read_tir(path)
+            props = parse_tir(tyre["tir"], source)
         except InputError as exc:
-            raise InputError(f"{prefix}{axle}.tyre.file = '{tyre['file']}': {exc}",
-                             field=f"{prefix}{axle}.tyre.file") from None
-        tyre = dict(tyre, file=str(path.resolve()))
+            where = f"{field}.file = '{given}'" if isinstance(given, str) else f"{field}.tir"
+            raise InputError(f"{where}: {exc}", field=f"{field}.file" if isinstance(given, str) else f"{field}.tir") \
+                from None
         if props.vertical_stiffness:
             tyre.setdefault("vertical_rate", props.vertical_stiffness)
             tyre.setdefault("radius", props.unloaded_radius - props.nominal_load / props.vertical_stiffness)
@@ -175,10 +210,12 @@ def _resolve_tir_tyres(data: dict, base_dir: Path, prefix: str) -> dict:
 
             fz0 = props.nominal_load
             tyre["lateral"] = {
-                "model": "tir", "file": tyre["file"], "nominal_load": fz0,
+                "model": "tir", "nominal_load": fz0,
                 "cornering_stiffness": float(abs(mf.cornering_stiffness(props, fz0))) / fz0,
                 "peak_friction": float(mf.peak_mu(props, fz0)[0]),
-                "relaxation_length": float(mf.relaxation_lengths(props, fz0)[1])}
+                "relaxation_length": float(mf.relaxation_lengths(props, fz0)[1]),
+                "measured_side": "right" if props.tyre_side.strip().lower() == "right" else "left",
+                "packed": [float(x) for x in mf.pack_lateral(props)]}
         data[axle] = dict(raw, tyre=tyre)
     return data
 
@@ -246,7 +283,8 @@ def parse_vehicle(data: Any, where: str = "", base_dir: str | Path | None = None
     where : str, optional
         Prefix for field paths (``"vehicle"`` when the vehicle is embedded in a job).
     base_dir : path, optional
-        Folder that relative ``tyre.file`` paths start from (default: the working folder).
+        Folder that relative ``tyre.file`` paths start from. Without it (inline vehicles)
+        no file is read: a ``tyre.model: tir`` tyre must carry its content as ``tir``.
 
     Returns
     -------
@@ -269,7 +307,7 @@ def parse_vehicle(data: Any, where: str = "", base_dir: str | Path | None = None
             raw = dict(raw)
             raw["damper"] = parse_damper(raw["damper"], f"{prefix}{axle}.damper")
             data[axle] = raw
-    data = _resolve_tir_tyres(data, Path(base_dir) if base_dir is not None else Path.cwd(), prefix)
+    data = _resolve_tir_tyres(data, Path(base_dir) if base_dir is not None else None, prefix)
     vehicle = parse(Vehicle, data, where)
     try:
         check_vehicle(vehicle, set(vehicle.allow_implausible))

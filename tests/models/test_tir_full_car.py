@@ -20,7 +20,7 @@ from damperopt.models import magic_formula as mf
 from damperopt.models.full_car import full_car_from_vehicle, simulate_full_car
 from damperopt.models.handling import parse_handling_scenario, step_steer
 from damperopt.models.tir import read_tir
-from damperopt.models.vehicle import load_vehicle
+from damperopt.models.vehicle import load_vehicle, parse_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 TIR = ROOT / "tests" / "data" / "tyres" / "damperopt_fsae_10in_mf61.tir"
@@ -34,14 +34,15 @@ def car_doc():
     for axle in ("front", "rear"):
         d[axle]["tyre"] = {"model": "tir", "file": str(TIR), "vertical_rate": d[axle]["tyre"]["vertical_rate"],
                            "radius": d[axle]["tyre"]["radius"]}
-    return d
+    return parse_vehicle(d, base_dir=ROOT).model_dump(exclude_none=True)  # as read from a vehicle file
 
 
 def test_tir_tyre_without_lateral_takes_the_files_lateral_law(car_doc):
     v = load_vehicle(car_doc)
     lt = v.front.tyre.lateral
     t = read_tir(TIR)
-    assert lt.model == "tir" and Path(lt.file) == TIR.resolve()
+    assert lt.model == "tir" and lt.measured_side == "left"
+    np.testing.assert_array_equal(lt.packed, mf.pack_lateral(t))
     assert lt.nominal_load == 1100.0
     assert lt.cornering_stiffness == pytest.approx(abs(float(mf.cornering_stiffness(t, 1100.0))) / 1100.0)
     assert lt.relaxation_length == pytest.approx(float(mf.relaxation_lengths(t, 1100.0)[1]))

@@ -63,8 +63,33 @@ def test_tir_tyre_errors_name_the_field(tmp_path):
         load_vehicle(path)
     other = tmp_path / "other"
     other.mkdir()
-    with pytest.raises(InputError, match="required by model 'tir'"):
+    with pytest.raises(InputError, match="model 'tir' needs the property file"):
         load_vehicle(_vehicle_with_tir(other, {"model": "tir", "vertical_rate": 1e5}))
+
+
+def test_inline_vehicles_never_read_a_file_and_carry_the_content(tmp_path):
+    """Over HTTP or in a job a vehicle is inline: a tyre file path is refused (no server
+    file is read); the content travels as tyre.tir, so a job's hash covers it."""
+    import copy
+
+    v = load_vehicle(_vehicle_with_tir(tmp_path, {"model": "tir", "file": "tyres/front.tir"}))
+    assert v.front.tyre.tir == MF61.read_text()
+    doc = v.model_dump(exclude_none=True)
+    from damperopt.models.vehicle import parse_vehicle
+
+    again = parse_vehicle(copy.deepcopy(doc))            # inline: from the content, no file read
+    assert again.front.tyre.vertical_rate == 110000.0 and again.front.tyre.lateral.model == "tir"
+    doc2 = copy.deepcopy(doc)
+    del doc2["front"]["tyre"]["tir"]
+    with pytest.raises(InputError) as e:
+        parse_vehicle(doc2, "vehicle")
+    assert "vehicle.front.tyre.file" in str(e.value) and "read only for a vehicle read from a file" in str(e.value)
+    assert e.value.field == "vehicle.front.tyre.file"
+    bad = copy.deepcopy(doc)
+    bad["front"]["tyre"] = {"model": "tir", "tir": MF61.read_text().replace("= 1.60 ", "= x ")}
+    with pytest.raises(InputError, match=r"vehicle.front.tyre.tir: vehicle.front.tyre.tir:\d+: "
+                                         r"\[LONGITUDINAL_COEFFICIENTS\] PCX1 = x: not a number"):
+        parse_vehicle(bad, "vehicle")
 
 
 def _cli(*argv):
