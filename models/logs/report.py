@@ -164,7 +164,7 @@ def compare(source, vehicle, road=None, channel_map=None, knee=None, segment: di
     speed = log.get("speed")[sel]
     duration = min(120.0, max(10.0, float(sel.sum()) / log.rate))
     spec = dict(spec)
-    need = float(np.nanmean(speed)) * (duration + 3.0) + float(veh.wheelbase or 0.0) + 10.0
+    need = float(np.nanmax(speed)) * (duration + 8.0) + float(veh.wheelbase or 0.0) + 10.0
     if spec.get("kind") in ("iso8608", "psd") and spec.get("length", 1000.0) < need:
         spec["length"] = float(np.ceil(need / 100.0) * 100.0)  # long enough for the simulated run
     out = compare_with_model(log, veh, spec, mask=mask, knee=knee, window_ms=window_ms, polyorder=polyorder,

@@ -2,8 +2,9 @@
 
 The model side is the quarter car of each logged corner's axle
 (:func:`synthetic.synthesise_log`: the vehicle's own damper law, left and right tracks,
-the rear delayed by wheelbase / speed) at the **mean logged speed** of the selection,
-over the given road, sampled at the log's rate and differentiated by the **same**
+the rear delayed by wheelbase / speed) at the **logged speeds**: one run per 2 m/s class
+of the selection's speed, for its share of the time, pooled in the logged proportions
+(:func:`speed_classes`), over the given road, sampled at the log's rate and differentiated by the **same**
 Savitzky-Golay filter, so that both histograms come through the same measurement chain
 (the model has no sensor noise). Per corner:
 
@@ -28,7 +29,7 @@ from damperopt.errors import InputError
 from damperopt.models.logs.channel_map import CORNERS
 from damperopt.models.logs.channels import POLYORDER, WINDOW_MS, damper_velocity, histogram, shares
 
-__all__ = ["DEFAULT_KNEE", "axle_knee", "compare_with_model"]
+__all__ = ["DEFAULT_KNEE", "axle_knee", "compare_with_model", "speed_classes"]
 
 DEFAULT_KNEE = 0.05
 """Knee [m/s] used for a damper law without one (a linear damper)."""
@@ -44,8 +45,31 @@ def axle_knee(vehicle, axle: str) -> tuple[float, float]:
     return float(kb), float(kr)
 
 
+def speed_classes(speed, width: float = 2.0, min_share: float = 0.02) -> list[tuple[float, float]]:
+    """(mean speed [m/s], share of time [-]) of the logged speeds in bins ``width`` wide.
+
+    Samples below 1 m/s are left out (a car at rest is no ride); bins holding less than
+    ``min_share`` of the rest are dropped and the shares renormalised.
+    """
+    v = np.asarray(speed, float)
+    v = v[np.isfinite(v) & (v >= 1.0)]
+    if v.size == 0:
+        raise InputError("speed: no sample at 1 m/s or more in the selection; the model needs a forward speed",
+                         field="speed")
+    idx = np.floor(v / width).astype(int)
+    out = []
+    for k in np.unique(idx):
+        sel = idx == k
+        share = sel.mean()
+        if share >= min_share:
+            out.append((float(v[sel].mean()), float(share)))
+    total = sum(sh for _, sh in out)
+    return [(sp, sh / total) for sp, sh in out]
+
+
 def compare_with_model(log, vehicle, road, mask=None, knee=None, window_ms: float = WINDOW_MS,
-                       polyorder: int = POLYORDER, duration: float | None = None, step: float = 0.001) -> dict:
+                       polyorder: int = POLYORDER, duration: float | None = None, step: float = 0.001,
+                       speed_bin: float | None = 2.0) -> dict:
     """Logged and simulated damper-velocity histograms and shares per corner (module doc).
 
     Parameters
@@ -60,6 +84,10 @@ def compare_with_model(log, vehicle, road, mask=None, knee=None, window_ms: floa
         [m/s]; default: the damper law's.
     duration : float, optional
         Simulated duration [s]; default the selected log time, at most 120 s.
+    speed_bin : float or None
+        The model runs at each class of logged speed ``speed_bin`` [m/s] wide
+        (:func:`speed_classes`), for its share of the time (at least 5 s each), and its
+        samples are pooled in the logged proportions; None: one run at the mean speed.
 
     Returns
     -------
@@ -87,15 +115,24 @@ def compare_with_model(log, vehicle, road, mask=None, knee=None, window_ms: floa
                                  channel=f"damper_{c}") for c in corners}
     if duration is None:
         duration = min(120.0, max(10.0, float(sel.sum()) / log.rate))
-    t, ch = synthesise_log(vehicle, road, v_mean, duration, rate=log.rate, offset=0.0, step=step)
+    classes = [(v_mean, 1.0)] if speed_bin is None else speed_classes(speed, speed_bin)
+    runs = []
+    for sp, share in classes:
+        d = max(5.0, share * duration)
+        t, ch = synthesise_log(vehicle, road, sp, d, rate=log.rate, offset=0.0, step=step)
+        runs.append((share, {c: damper_velocity(ch[f"damper_{c}"], log.rate, window_ms, polyorder,
+                                                channel=f"model damper_{c}") for c in corners}))
     out = {"speed_m_s": v_mean, "speed_range_m_s": [float(speed.min()), float(speed.max())],
-           "simulated_s": float(duration), "road": dict(road), "corners": {}}
+           "speed_classes": [{"speed_m_s": sp, "share": sh} for sp, sh in classes],
+           "simulated_s": float(sum(max(5.0, sh * duration) for _, sh in classes)), "road": dict(road),
+           "corners": {}}
     for c in corners:
         axle = "front" if c[0] == "F" else "rear"
         k = axle_knee(vehicle, axle) if knee is None else ((knee, knee) if np.isscalar(knee) else tuple(knee))
-        model_v = damper_velocity(ch[f"damper_{c}"], log.rate, window_ms, polyorder, channel=f"model damper_{c}")
         lv = logged[c][np.isfinite(logged[c])]
-        mv = model_v[np.isfinite(model_v)]
+        parts = [(share, v[c][np.isfinite(v[c])]) for share, v in runs]
+        m_total = min(p.size / share for share, p in parts)  # pooled in the logged proportions
+        mv = np.concatenate([p[: int(share * m_total)] for share, p in parts])
         hl, hm = histogram(lv), histogram(mv)
         out["corners"][c] = {
             "knee_m_s": [float(k[0]), float(k[1])],

@@ -104,3 +104,20 @@ def test_validation_separates_the_true_road_from_a_rougher_one(vehicle):
         # the rougher road moves samples from low to high speed
         assert r["model"]["shares"]["high_speed_bump"] > r["log"]["shares"]["high_speed_bump"] + 0.02
         assert s["knee_m_s"] == [0.05, 0.05]
+
+
+def test_validation_runs_the_model_at_the_logged_speeds(vehicle):
+    """Half the log at 10 m/s, half at 22 m/s: the model pooled over the two speed classes
+    matches the logged histogram better than one run at the mean speed (16 m/s)."""
+    road = lambda s: _road(256e-6, 2.0, s)  # noqa: E731
+    t1, c1 = synthesise_log(vehicle, road(7), 10.0, 40.0, rate=400.0, noise=NOISE, quantum=QUANTUM, seed=1)
+    t2, c2 = synthesise_log(vehicle, road(8), 22.0, 40.0, rate=400.0, noise=NOISE, quantum=QUANTUM, seed=2)
+    log = from_arrays(np.r_[t1, t2 + t1[-1] + 1.0], {k: np.r_[c1[k], c2[k]] for k in c1})
+    pooled = compare_with_model(log, vehicle, road(11))
+    single = compare_with_model(log, vehicle, road(11), speed_bin=None)
+    assert [round(c["speed_m_s"]) for c in pooled["speed_classes"]] == [10, 22]
+    assert [c["share"] for c in pooled["speed_classes"]] == pytest.approx([0.5, 0.5], abs=0.01)
+    for c in ("FL", "FR", "RL", "RR"):
+        p, s = pooled["corners"][c], single["corners"][c]
+        assert p["ks_statistic"] < 0.015 and p["ks_statistic"] < 0.75 * s["ks_statistic"]
+        assert p["l1_bin_error"] < 0.75 * s["l1_bin_error"]
