@@ -108,7 +108,8 @@ def run_compare(args: argparse.Namespace) -> int:
         _dump(out)
         return 0
     print(_log_line(out["log"]))
-    print(f"model: quarter car per corner at {out['speed_m_s']:.2f} m/s for {out['simulated_s']:g} s on "
+    classes = ", ".join(f"{c['speed_m_s']:.1f} m/s ({100 * c['share']:.0f} %)" for c in out["speed_classes"])
+    print(f"model: quarter car per corner at {classes}, {out['simulated_s']:g} s simulated, on "
           f"{out['road']} ({out['road_source']})")
     for c, d in out["corners"].items():
         print(f"damper {c}: KS {d['ks_statistic']:.3f}, L1 bins {d['l1_bin_error']:.3f}; v_rms log "
