@@ -18,13 +18,16 @@ the band,
 
 .. math::
     G_d(n) = \\frac{v_j}{(2\\pi f)^2}\\,
-             \\frac{P(f) - (2\\pi f)^2 g(f)^2 N_x}{|H(f)|^2\\, g(f)^2},\\qquad n = f / v_j
+             \\frac{P(f) - (2\\pi f)^2 g(f)^2 N_x}{|H(f)|^2\\, g(f)^2\\, \\kappa(f)},\\qquad n = f / v_j
 
 because the road-velocity PSD in time is :math:`(2\\pi f)^2 G_d(f/v)/v`. g(f) is the
 Savitzky-Golay derivative's gain relative to the ideal derivative
 (:func:`channels.savgol_gain`), N_x the sensor-noise floor of the position: its mean
 periodogram over 0.6-0.95 of the Nyquist frequency, where the tyre leaves no road
-content (``noise_correction``). The lines of all windows and corners are averaged in
+content (``noise_correction``), and kappa(f) the Hann window's leakage for the model's
+spectral shape (:func:`leakage_factor`: below the body mode |H|^2 rises as f^4 and the
+window's main lobe would read the lowest lines high; computed at the current w, two
+passes). The lines of all windows and corners are averaged in
 log-spaced bins of spatial frequency (10 per decade), after pre-whitening by the
 current slope (so the slope inside a bin does not bias its value), and
 :math:`\\log_{10} G_d = \\log_{10} G_d(n_0) - w \\log_{10}(n/n_0)` is fitted by least
@@ -37,8 +40,8 @@ not, so resampling windows keeps the correlation the log really has.
 Validity: the inversion is linear. When the identified road makes the linear quarter
 car's dynamic load coefficient (fz_rms / static load) exceed :data:`DLC_LIMIT` (0.5),
 the tyre leaves the ground often and the inversion does not hold; a warning says so.
-In the tests, 12 % lift-off time gave Gd(n0) 1.25x and w +0.19 off the truth, 35 %
-gave 1.8x and +0.6 (docs/logged-data.md).
+In the tests, 12 % lift-off time gave Gd(n0) 1.13x and w +0.15 off the truth, 35 %
+gave 1.65x and +0.55 (docs/logged-data.md).
 
 Band: ``band_hz`` (1-25 Hz by default) cut to at least 4 periodogram lines above 0
 (``4 / window_s``), at most 0.4 of the sample rate and where the derivative filter's
@@ -58,8 +61,7 @@ from damperopt.models.logs.channels import POLYORDER, WINDOW_MS, damper_velocity
 from damperopt.roads.iso8608 import N0, classify
 
 __all__ = ["RoadEstimate", "identify_road", "equivalent_coefficient", "damper_velocity_response", "predicted_dlc",
-           "leakage_factor",
-           "DLC_LIMIT"]
+           "leakage_factor", "DLC_LIMIT"]
 
 BINS_PER_DECADE = 10
 BOOTSTRAP = 400
