@@ -203,8 +203,14 @@ class TyreLateral:
     def reshape(self, shape) -> "TyreLateral":
         """The same parameters reshaped (for a ``(batch, wheels)`` layout)."""
         shape = tuple(np.atleast_1d(shape))
-        return TyreLateral(*(np.reshape(getattr(self, f), shape + ((PACK_SIZE,) if f == "mf" else ()))
-                             for f in self.__dataclass_fields__))
+
+        def one(f):
+            a = np.asarray(getattr(self, f))
+            if f == "mf":  # a single row (the default) stands for every wheel
+                return np.broadcast_to(a, shape + (PACK_SIZE,)).copy() if a.ndim == 1 else \
+                    np.reshape(a, shape + (PACK_SIZE,))
+            return np.reshape(a, shape)
+        return TyreLateral(*(one(f) for f in self.__dataclass_fields__))
 
     @property
     def is_mf(self) -> np.ndarray:
