@@ -62,12 +62,9 @@ def test_mf52_cornering_stiffness_closed_form(t52, fz):
     fz0, pky1, pky2 = 1500.0, -22.0, 2.2
     expected = pky1 * fz0 * math.sin(2 * math.atan(fz / (pky2 * fz0)))
     assert float(mf.cornering_stiffness(t52, fz)) == pytest.approx(expected, rel=1e-12)
-    # The slope of Fy0 at the origin of the shifted curve is B C D = Kya.
-    dfz = (fz - fz0) / fz0
-    shy = 0.003
-    slope = _slope(lambda a: float(mf.fy0(t52, fz, a)), -shy)
+    # The slope of Fy0 at the origin of the shifted curve (alpha = -SHy = -PHY1) is B C D = Kya.
+    slope = _slope(lambda a: float(mf.fy0(t52, fz, a)), -0.003)
     assert slope == pytest.approx(expected, rel=1e-6)
-    assert dfz == dfz
 
 
 def test_mf52_cornering_stiffness_with_camber_and_scaling(t52):
