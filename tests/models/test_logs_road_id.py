@@ -11,6 +11,7 @@ road and noise seeds; the spread over seeds is in docs/logged-data.md).
 from pathlib import Path
 
 import numpy as np
+import scipy.signal as scipy_signal
 import pytest
 
 from damperopt.models.logs.log import from_arrays, load_log
@@ -121,3 +122,31 @@ def test_validation_runs_the_model_at_the_logged_speeds(vehicle):
         p, s = pooled["corners"][c], single["corners"][c]
         assert p["ks_statistic"] < 0.015 and p["ks_statistic"] < 0.75 * s["ks_statistic"]
         assert p["l1_bin_error"] < 0.75 * s["l1_bin_error"]
+
+
+def test_leakage_factor_matches_the_mean_hann_periodogram(vehicle):
+    """kappa(f) against a Monte-Carlo reference: the mean Hann periodogram of 2000 windows of
+    a Gaussian signal whose PSD has the model's shape, over that PSD, on the band's lowest
+    lines (tolerance: 3 standard errors of a mean of 2000 periodogram values, 3/sqrt(2000)
+    = 6.7 %; the scale is set at 10-20 Hz, where kappa is 1 to 1e-3)."""
+    from damperopt.models.logs.channels import savgol_gain
+    from damperopt.models.logs.road_id import damper_velocity_response, leakage_factor
+
+    rate, window_s, w, c = 200.0, 4.0, 2.0, 2000.0
+    nper = int(rate * window_s)
+    f_lines = np.fft.rfftfreq(nper, 1 / rate)[4:12]  # 1.0 .. 2.75 Hz, below the body mode
+    kappa = leakage_factor(f_lines, rate / nper, vehicle, "front", c, w, rate, 20.0, 3)
+    # the signal: white noise shaped in the frequency domain on a long record
+    n_total = nper * 2000
+    f = np.fft.rfftfreq(n_total, 1 / rate)
+    shape = np.zeros_like(f)
+    shape[1:] = (damper_velocity_response(vehicle, "front", c, f[1:]) * savgol_gain(f[1:], rate) ** 2
+                 * f[1:] ** (2.0 - w))
+    rng = np.random.default_rng(0)
+    x = np.fft.irfft(np.sqrt(shape) * (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)), n=n_total)
+    _, P = scipy_signal.welch(x, rate, window="hann", nperseg=nper, noverlap=0, detrend=False)
+    S_lines = np.interp(f_lines, f, shape)
+    ratio = P[4:12] / S_lines
+    ratio = ratio / np.mean(P[40:80] / np.interp(np.fft.rfftfreq(nper, 1 / rate)[40:80], f, shape))  # scale
+    assert kappa[0] > 1.15 and abs(ratio[0] - 1) > 0.15  # the effect is there, and is measured
+    assert ratio == pytest.approx(kappa, rel=0.067)
