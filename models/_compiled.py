@@ -13,11 +13,19 @@ Sparse linear forms are given as ``(row, col, val)`` with ``val`` shaped
 from __future__ import annotations
 
 import math
+import os
 
-import numpy as np
-from numba import njit, prange
+# numba runs parallel regions on OpenMP when it is available; GNU OpenMP's threads spin
+# after each region by default, which on a shared 2-core machine takes the core from the
+# next chunk's own work. The regions here are milliseconds long, so passive waiting costs
+# nothing measurable and frees the core (bench_full_car: 4,251 against 2,766 config-s per
+# CPU-second). A value the user set is kept; it must be set before OpenMP loads.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from damperopt.models.magic_formula import lateral_packed
+import numpy as np  # noqa: E402
+from numba import njit, prange  # noqa: E402
+
+from damperopt.models.magic_formula import lateral_packed  # noqa: E402
 
 #: The Magic Formula lateral force of ``tyre.model: tir`` wheels, the same function as
 #: :func:`models.magic_formula.lateral_packed`, compiled for one wheel.

@@ -3,8 +3,9 @@
 The sprung body moves in heave ``z``, roll ``phi`` and pitch ``theta``; four
 unsprung masses move vertically; the whole car has a lateral velocity ``v`` and a
 yaw rate ``r`` at constant forward speed ``u``. Batched over parameter sets
-(arrays ``(batch, ...)``), fixed step, through :mod:`models.integrate` (exact
-discretisation of the linear part, residual forces held over a step).
+(arrays ``(batch, ...)``), fixed step, on the one stepping core :mod:`models.core`
+(exact discretisation of the linear part, residual forces held over a step, compiled
+time loop).
 
 Axes and signs
 --------------

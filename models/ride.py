@@ -18,7 +18,8 @@ with ``s_i = z_body_i - z_u_i`` the suspension extension at the wheel and
 ``d_i = z_u_i - z_r_i`` the tyre extension. The inputs are the road velocities
 under each wheel. The damper is split into a linear part ``c0`` inside the state
 matrix and a *residual* force (damper law minus ``c0 v``, bump stop, tyre
-lift-off) that the batched integrator feeds back as an input.
+lift-off) that the stepping core (:mod:`models.core`, shared with the full car) feeds
+back as an input.
 
 Sign conventions (spec/vehicle.md): damper velocity and travel are positive in
 compression, so ``travel = -s/MR`` and ``v_d = -s'/MR``; the damper force has the
