@@ -144,8 +144,11 @@ def _expm_zoh(t, c0, c0_max):
     return X[:n, :n], X[:n, n:n + m], X[:n, n + m:]
 
 
-def casadi_solver(job, base, problem):
+def casadi_solver(job, base, problem, scales=None):
     """A solver ``solve(which) -> (x, info)`` for :func:`optimizer.search._casadi`.
+
+    ``scales``: each objective scenario's normaliser in the weighted objective (as the
+    evaluator's, :attr:`optimizer.search.Evaluator.scales`); default 1.
 
     Raises
     ------
@@ -156,10 +159,15 @@ def casadi_solver(job, base, problem):
     if job.model != "quarter":
         raise InputError(f"search.method = 'casadi': model {job.model!r} has no CasADi formulation; "
                          "use model: quarter, or grid, scipy or surrogate", field="search.method")
-    if job.objective.metric not in ("fz_dlc", "fz_rms"):
-        raise InputError(f"objective.metric = {job.objective.metric!r}: the CasADi formulation optimises "
-                         "fz_dlc or fz_rms", field="objective.metric")
+    from damperopt.optimizer.jobs import scenario_metric
+
     obj_sc = [s for s in job.scenarios if s.role == "objective"]
+    for i, s in enumerate(job.scenarios):
+        if s.role != "objective" or scenario_metric(job, s) in ("fz_dlc", "fz_rms"):
+            continue
+        where = f"scenarios.{i}.metric" if s.metric is not None else "objective.metric"
+        raise InputError(f"{where} = {scenario_metric(job, s)!r}: the CasADi formulation optimises "
+                         "fz_dlc or fz_rms", field=where)
 
     # numeric values of the unsearched parameters: the current damper in the searched form
     numeric = {}
@@ -229,11 +237,12 @@ def casadi_solver(job, base, problem):
                 mean = final[-2] / n_w
                 var = final[-1] / n_w - mean * mean
                 std = ca.sqrt(ca.fmax(var, 1e-12))
-                per_axle.append(std / t["fz0"] if job.objective.metric == "fz_dlc" else std)
+                per_axle.append(std / t["fz0"] if scenario_metric(job, s) == "fz_dlc" else std)
             objectives.append(sum(per_axle) / len(per_axle))
         if which == "weighted":
             wts = np.array([s.weight for s in obj_sc], float)
-            f = sum(w * o for w, o in zip(wts, objectives)) / wts.sum()
+            sc = np.ones(len(obj_sc)) if scales is None else np.asarray(scales, float)
+            f = sum(w * o / k for w, o, k in zip(wts, objectives, sc)) / wts.sum()
         else:
             f = objectives[which]
         return z, f

@@ -30,7 +30,8 @@ from damperopt.optimizer.search import Evaluation
 from damperopt.errors import InputError
 
 __all__ = ["Problem", "problems_for", "searched_damper", "vehicle_with", "vehicles_for", "scenario_batch", "make_simulate",
-           "evaluate_vehicles", "evaluate_json", "evaluator_json", "violations"]
+           "evaluate_vehicles", "evaluate_json", "evaluator_json", "violations", "LimitTerm", "limit_terms",
+           "limit_excess"]
 
 _MODEL_CLASS: dict[str, type[pydantic.BaseModel]] = {"linear": LinearDamper, "dual_rate": DualRateDamper, "four_way": FourWayDamper}
 
@@ -143,20 +144,45 @@ def scenario_batch(vehicles: Sequence[Vehicle], scenario: JobScenario, job: Job,
     return registry.run(vehicles, scenario, job.model, axles, traces)
 
 
-def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
-                vehicles: Sequence[Vehicle]) -> list[tuple[float, str | None]]:
-    """(normalised excess, what) per vehicle for the job's constraints on one scenario's results."""
-    n = len(vehicles)
-    excess = np.zeros(n)
-    what: list[str | None] = [None] * n
-    cons = job.constraints
+@dataclass(frozen=True)
+class LimitTerm:
+    """One limit of the job on one scenario's batch: its value, its bound and its normalised excess.
 
-    def add(ex, label):
-        nonlocal excess
-        ex = np.maximum(np.asarray(ex, float), 0.0)
-        for i in np.flatnonzero(ex > excess):
-            what[i] = label
-        excess = excess + ex
+    Attributes
+    ----------
+    label : str
+        How results name it (``straight: travel_peak``, ``jturn: yaw_rate overshoot``,
+        ``kerb: body_acc_peak <= 12``); terms of several wheels share a label.
+    scenario, metric : str
+    sense : {"max", "min"}
+    value, bound : ndarray (batch,)
+        The metric (the wheel that matters) and its limit, in the metric's unit.
+    excess : ndarray (batch,)
+        Normalised excess, > 0 where violated (value over bound minus 1 for the step-steer
+        limits and travel, the excess over ``|bound|`` for a metric constraint (over 1 when
+        the bound is 0), over max(bound, 1e-3) for the lift-off share, 1 where the car slid).
+    """
+
+    label: str
+    scenario: str
+    metric: str
+    sense: str
+    value: np.ndarray
+    bound: np.ndarray
+    excess: np.ndarray
+
+
+def limit_terms(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
+                vehicles: Sequence[Vehicle]) -> list[LimitTerm]:
+    """Every limit of the job on one scenario's results, in a fixed order for the job."""
+    n = len(vehicles)
+    cons = job.constraints
+    terms: list[LimitTerm] = []
+    name = scenario.name
+
+    def term(label, metric, sense, value, bound, excess):
+        terms.append(LimitTerm(label, name, metric, sense, np.asarray(value, float),
+                               np.broadcast_to(np.asarray(bound, float), (n,)), np.asarray(excess, float)))
 
     if cons.travel_peak is not None and "travel_peak" in res:
         for j, w in enumerate(res.wheels):
@@ -165,12 +191,15 @@ def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
                 limit = np.array([getattr(v, axle).damper_stroke for v in vehicles], float)
             else:
                 limit = np.full(n, float(cons.travel_peak))
-            add(res["travel_peak"][:, j] / limit - 1.0, f"{scenario.name}: travel_peak")
+            v = res["travel_peak"][:, j]
+            term(f"{name}: travel_peak", "travel_peak", "max", v, limit, v / limit - 1.0)
     if cons.lift_off_fraction is not None and "lift_off_fraction" in res:
         lim = cons.lift_off_fraction
-        add((res["lift_off_fraction"].max(axis=1) - lim) / max(lim, 1e-3), f"{scenario.name}: lift_off_fraction")
+        v = res["lift_off_fraction"].max(axis=1)
+        term(f"{name}: lift_off_fraction", "lift_off_fraction", "max", v, lim, (v - lim) / max(lim, 1e-3))
     if res.slid is not None:
-        add(res.slid.astype(float), f"{scenario.name}: the car slid (the tyres cannot hold the circle)")
+        s = res.slid.astype(float)
+        term(f"{name}: the car slid (the tyres cannot hold the circle)", "slid", "max", s, 0.0, s)
     if scenario.role == "constraint" and res.step_steer is not None:
         from damperopt.optimizer.jobs import StepSteerLimits
 
@@ -179,31 +208,80 @@ def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
         for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
             for metric in ("overshoot", "response_time", "settling_time"):
                 limit = getattr(limits, f"{key}_{metric}")
-                add(np.asarray(ss[resp][metric], float) / limit - 1.0, f"{scenario.name}: {resp} {metric}")
+                v = np.asarray(ss[resp][metric], float)
+                term(f"{name}: {resp} {metric}", f"{resp}.{metric}", "max", v, limit, v / limit - 1.0)
+    for c in cons.metrics:
+        if c.scenario != name:
+            continue
+        m = np.asarray(res[c.metric], float).reshape(n, -1)
+        if c.max is not None:
+            v = m.max(axis=1)
+            term(c.label, c.metric, "max", v, c.max, (v - c.max) / (abs(c.max) or 1.0))
+        if c.min is not None:
+            v = m.min(axis=1)
+            term(c.label, c.metric, "min", v, c.min, (c.min - v) / (abs(c.min) or 1.0))
+    return terms
+
+
+def violations(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
+               vehicles: Sequence[Vehicle]) -> list[tuple[float, str | None]]:
+    """(normalised excess, what) per vehicle for the job's constraints on one scenario's results:
+    the sum of the positive excesses of :func:`limit_terms`, and the label of the largest."""
+    return _violations(limit_terms(job, scenario, res, vehicles), len(vehicles))
+
+
+def _violations(terms: Sequence[LimitTerm], n: int) -> list[tuple[float, str | None]]:
+    excess = np.zeros(n)
+    what: list[str | None] = [None] * n
+    for t in terms:
+        ex = np.maximum(t.excess, 0.0)
+        for i in np.flatnonzero(ex > excess):
+            what[i] = t.label
+        excess = excess + ex
     return list(zip(excess, what))
+
+
+def limit_excess(terms: Sequence[LimitTerm], n: int) -> tuple[tuple[str, ...], np.ndarray]:
+    """Labels (in order) and the largest signed excess of each over its terms, (n, n_labels);
+    NaN where a term's value is not a number (a diverged run)."""
+    labels = tuple(dict.fromkeys(t.label for t in terms))
+    out = np.full((n, len(labels)), -np.inf)
+    for t in terms:
+        k = labels.index(t.label)
+        out[:, k] = np.where(np.isnan(t.excess) | np.isnan(out[:, k]), np.nan, np.maximum(out[:, k], t.excess))
+    return labels, out
 
 
 def evaluate_vehicles(job: Job, vehicles: Sequence[Vehicle], axles: Sequence[str],
                       traces: bool = False) -> tuple[Evaluation, list]:
     """Objectives and violations of a batch of vehicles, and each scenario's raw batch results
-    (with time histories of the steer scenarios when ``traces``)."""
+    (with time histories of the steer scenarios when ``traces``).
+
+    The objective of an objective scenario is the mean of its metric (its own ``metric``,
+    else ``objective.metric``) over the wheels of ``axles``.
+    """
+    from damperopt.optimizer.jobs import scenario_metric
+
     obj_cols = []
     n = len(vehicles)
     violation = np.zeros(n)
     worst = np.zeros(n)
     by: list = [None] * n
     raw = []
-    metric = job.objective.metric
+    terms: list[LimitTerm] = []
     for sc in job.scenarios:
         res = scenario_batch(vehicles, sc, job, axles, traces)
         raw.append(res)
         if sc.role == "objective":
-            obj_cols.append(res[metric].mean(axis=1))
-        for i, (ex, what) in enumerate(violations(job, sc, res, vehicles)):
+            obj_cols.append(np.asarray(res[scenario_metric(job, sc)], float).reshape(n, -1).mean(axis=1))
+        sc_terms = limit_terms(job, sc, res, vehicles)
+        terms.extend(sc_terms)
+        for i, (ex, what) in enumerate(_violations(sc_terms, n)):
             violation[i] += ex
             if ex > worst[i]:
                 worst[i], by[i] = ex, what
-    return Evaluation(np.stack(obj_cols, axis=1), violation, by), raw
+    labels, excess = limit_excess(terms, n)
+    return Evaluation(np.stack(obj_cols, axis=1), violation, by, labels, excess), raw
 
 
 def evaluate_json(job_json: str, vehicles_json: tuple, axles: tuple, traces: bool = False) -> tuple[Evaluation, list]:
@@ -264,6 +342,7 @@ def make_simulate(job: Job, base: Vehicle, problem: Problem, n_jobs: int = 1, ba
             evs = [r[0] for r in joblib.Parallel(n_jobs=parts, **kw)(
                 joblib.delayed(fn)(job_json, c, problem.axles) for c in chunks)]
         return Evaluation(np.concatenate([e.objectives for e in evs]), np.concatenate([e.violation for e in evs]),
-                          [b for e in evs for b in e.violated_by])
+                          [b for e in evs for b in e.violated_by], evs[0].limits,
+                          np.concatenate([e.excess for e in evs]))
 
     return simulate

@@ -25,7 +25,8 @@ from damperopt.errors import InputError
 from damperopt.spec import Spec, load_document, parse
 
 __all__ = ["Job", "JobScenario", "JOB_SCENARIO_CLASSES", "check_scenario_kind", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
-           "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS"]
+           "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS", "MetricConstraint", "metrics_of", "scenario_metric",
+           "normalised", "known_metrics"]
 
 NAME_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,63}$"
 
@@ -50,22 +51,43 @@ PARAMETER_LIMITS: dict[str, tuple[float, float, str]] = {
     "knee_rebound": (0.0, 5.0, "0 to 5 m/s"),
 }
 
-# Ride metrics an objective may name: mean over the objective's wheels.
+# The ride metrics an objective usually names (the default first); any scalar metric the
+# registry lists for a kind is accepted (:func:`metrics_of`).
 METRICS = ("fz_dlc", "fz_rms", "body_acc_rms", "travel_rms", "damper_velocity_rms", "lift_off_fraction")
 
 
+def metrics_of(kind: str, model: str) -> tuple[str, ...]:
+    """The scalar metrics a scenario kind gives on ``model`` (the registry's, less the histogram):
+    what a scenario's ``metric`` and a metric constraint may name."""
+    return tuple(m for m in registry.entry(kind, model).metrics if m != registry.HISTOGRAM)
+
+
+def known_metrics() -> tuple[str, ...]:
+    """Every scalar metric of any registered kind (METRICS first): what ``objective.metric`` may name."""
+    names = [m for e in registry.KINDS.values() for m in e.metrics if m != registry.HISTOGRAM]
+    return tuple(dict.fromkeys((*METRICS, *names)))
+
+
 class _JobKeys(Spec):
-    """The keys a job adds to a scenario spec: its name, role and weight."""
+    """The keys a job adds to a scenario spec: its name, role, weight and objective metric.
+
+    ``weight`` is the scenario's share of the weighted objective (>= 0; a weight of 0
+    keeps the scenario's optimum in the window but out of the recommendation);
+    ``metric`` its objective (a metric of its kind, mean over the problem's wheels;
+    default ``objective.metric``). Left out of the canonical JSON when not given, so a
+    job without it keeps its hash.
+    """
 
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
     role: Literal["objective", "constraint"] = "objective"
-    weight: float = Field(1.0, gt=0)
+    weight: float = Field(1.0, ge=0)
+    metric: str | None = Field(None, exclude_if=lambda v: v is None)
     if TYPE_CHECKING:  # every job scenario class has its kind's spec fields, ``kind`` among them
         kind: str
 
     def scenario_data(self) -> dict:
         """The scenario spec without the job's keys (name, role, weight)."""
-        return {k: v for k, v in self.model_dump().items() if k not in ("name", "role", "weight")}
+        return {k: v for k, v in self.model_dump().items() if k not in ("name", "role", "weight", "metric")}
 
 
 def _job_scenario_class(spec: type) -> type:
@@ -158,14 +180,25 @@ class SearchSpec(Spec):
 
 
 class ObjectiveSpec(Spec):
+    """The weighted objective: the default metric of the objective scenarios and how terms are combined.
+
+    ``normalise``: ``baseline`` divides each scenario's term by its value with the
+    vehicle file's own dampers (so weights are shares of the relative change), ``none``
+    takes the weighted mean of the raw metrics, ``auto`` (default) is ``none`` when
+    every objective scenario uses the same metric (the behaviour before per-scenario
+    metrics) and ``baseline`` otherwise.
+    """
+
     metric: str = "fz_dlc"
     wheels: Literal["searched_axles", "all"] = "searched_axles"
+    normalise: Literal["auto", "baseline", "none"] = Field("auto", exclude_if=lambda v: v == "auto")
 
     @field_validator("metric")
     @classmethod
     def _metric(cls, v):
-        if v not in METRICS:
-            raise ValueError(f"metric = {v!r}: unknown metric; allowed: {', '.join(METRICS)}")
+        known = known_metrics()
+        if v not in known:
+            raise ValueError(f"metric = {v!r}: unknown metric; allowed: {', '.join(known)}")
         return v
 
 
@@ -183,10 +216,38 @@ class StepSteerLimits(Spec):
     ay_settling_time: float = Field(_AY["settling_time"], gt=0)
 
 
+class MetricConstraint(Spec):
+    """A limit on one metric of a named scenario: every wheel of the problem's axles within it.
+
+    ``max`` and/or ``min`` in the metric's unit (docs/scenarios.md); at least one.
+    """
+
+    scenario: str
+    metric: str
+    max: float | None = Field(None, allow_inf_nan=False)
+    min: float | None = Field(None, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if self.max is None and self.min is None:
+            raise ValueError(f"max, min: neither is given; give max and/or min, the limit on {self.metric} in "
+                             "its unit (docs/scenarios.md)")
+        if self.max is not None and self.min is not None and self.min > self.max:
+            raise ValueError(f"min = {self.min}, max = {self.max}: min must be <= max")
+        return self
+
+    @property
+    def label(self) -> str:
+        """How results name it: ``scenario: metric <= max`` (and/or ``>= min``)."""
+        parts = [f"<= {self.max:g}" if self.max is not None else "", f">= {self.min:g}" if self.min is not None else ""]
+        return f"{self.scenario}: {self.metric} {' and '.join(p for p in parts if p)}"
+
+
 class ConstraintsSpec(Spec):
     step_steer: StepSteerLimits | None = None
     travel_peak: Literal["stroke"] | float | None = None
     lift_off_fraction: float | None = Field(None, ge=0, le=1)
+    metrics: tuple[MetricConstraint, ...] = Field((), exclude_if=lambda v: not v)
 
 
 class WindowSpec(Spec):
@@ -237,6 +298,9 @@ class Job(Spec):
             raise ValueError(f"scenarios: names must be unique, got {names}")
         if not any(s.role == "objective" for s in self.scenarios):
             raise ValueError("scenarios: at least one scenario needs role objective")
+        if not sum(s.weight for s in self.scenarios if s.role == "objective") > 0:
+            raise ValueError("scenarios: the objective scenarios' weights are all 0; give at least one a weight > 0 "
+                             "(weights are shares of the weighted objective)")
         return self
 
     def vehicle_spec(self) -> Vehicle:
@@ -251,9 +315,28 @@ def _check_semantics(job: Job) -> None:
     vehicle = job.vehicle_spec()
     for i, s in enumerate(job.scenarios):
         registry.check_for(s, job.model, f"scenarios.{i}")
-        if s.role == "objective" and job.objective.metric not in registry.entry(s.kind, job.model).metrics:
+        allowed = metrics_of(s.kind, job.model)
+        if s.metric is not None and s.metric not in allowed:
+            raise InputError(f"scenarios.{i}.metric = {s.metric!r}: unknown metric for a {s.kind} scenario; "
+                             f"allowed: {', '.join(allowed)}", field=f"scenarios.{i}.metric")
+        if s.metric is not None and s.role != "objective":
+            raise InputError(f"scenarios.{i}.metric = {s.metric!r}: only an objective scenario has an objective "
+                             "metric; limit a constraint scenario's metric under constraints.metrics",
+                             field=f"scenarios.{i}.metric")
+        if s.role == "objective" and s.metric is None and job.objective.metric not in allowed:
             raise InputError(f"objective.metric = {job.objective.metric!r}: scenario {s.name!r} ({s.kind}) does "
-                             "not give it", field="objective.metric")
+                             f"not give it; give the scenario its own metric (allowed: {', '.join(allowed)})",
+                             field="objective.metric")
+    by_name = {s.name: s for s in job.scenarios}
+    for i, c in enumerate(job.constraints.metrics):
+        where = f"constraints.metrics.{i}"
+        if c.scenario not in by_name:
+            raise InputError(f"{where}.scenario = {c.scenario!r}: the job has no such scenario; its scenarios: "
+                             f"{', '.join(by_name)}", field=f"{where}.scenario")
+        allowed = metrics_of(by_name[c.scenario].kind, job.model)
+        if c.metric not in allowed:
+            raise InputError(f"{where}.metric = {c.metric!r}: unknown metric for scenario {c.scenario!r} "
+                             f"({by_name[c.scenario].kind}); allowed: {', '.join(allowed)}", field=f"{where}.metric")
     for axle in job.search.axles:
         if getattr(vehicle, axle) is None:
             raise InputError(f"search.axles: the vehicle has no {axle!r} axle", field="search.axles")
@@ -324,6 +407,18 @@ def spec_hash(job: Job) -> str:
     return hashlib.sha256(canonical_json(job).encode()).hexdigest()
 
 
+def scenario_metric(job: Job, scenario) -> str:
+    """The objective metric of an objective scenario: its own ``metric``, else ``objective.metric``."""
+    return scenario.metric or job.objective.metric
+
+
+def normalised(job: Job) -> bool:
+    """Whether the weighted objective divides each term by its baseline value (``objective.normalise``)."""
+    if job.objective.normalise != "auto":
+        return job.objective.normalise == "baseline"
+    return len({scenario_metric(job, s) for s in job.scenarios if s.role == "objective"}) > 1
+
+
 def _span(job: Job) -> dict[str, tuple[float, float]]:
     return {p: b for p, b in job.search.parameters.items()}
 
@@ -345,6 +440,10 @@ def count_evaluations(job: Job) -> int:
     n_obj = sum(1 for sc in job.scenarios if sc.role == "objective")
     lines = (n_obj + 1) * per_problem_axes * job.window.points
     final = 2 + n_obj  # baseline, recommendation, each scenario's optimum
+    # the constraints step: each searched axle's window corners, the other axles at the recommendation
+    final += len(s.axles) * 2 ** n_axes
+    if normalised(job):
+        final += problems  # the baseline of each problem, the terms' normalisers
     if s.method == "grid":
         pts = 1
         for p, (lo, hi) in s.parameters.items():

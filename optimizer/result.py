@@ -30,6 +30,7 @@ from pydantic import BeforeValidator, ConfigDict, Field
 from damperopt.jsonio import finite, write_json_atomic
 
 __all__ = ["JobResult", "SearchInfo", "Baseline", "ScenarioResult", "ConstraintResult", "AxleWindowResult",
+           "LimitResult", "LimitAt", "AtBound", "SEARCH_BOUND",
            "Revalving", "RevalvingAxle", "RevalvingRow", "Measured", "write_result", "result_schema",
            "WINDOW_QUANTITIES", "SCHEMA_ID"]
 
@@ -83,7 +84,11 @@ class ScenarioResult(_Doc):
     """One objective scenario: its own optimum, objective, metrics and intervals."""
 
     name: str
-    weight: float = Field(gt=0)
+    weight: float = Field(ge=0, description="its share of the weighted objective (weights need not sum to 1)")
+    metric: str = Field("fz_dlc", description="its objective: this metric's mean over the searched wheels")
+    normaliser: Measured = Field(None, exclude_if=lambda v: v is None,
+                                 description="what its term is divided by in the weighted objective: its objective "
+                                             "with the file's dampers (when the job normalises)")
     optimum: dict[Axle, dict[str, Finite]] = Field(description="this scenario's optimum: axle -> parameter -> value")
     objective: Measured = Field(description="the scenario's objective at its optimum")
     baseline_objective: Measured = Field(description="the scenario's objective with the file's dampers")
@@ -109,6 +114,51 @@ class ConstraintResult(_Doc):
                                                     description="peak damper travel per wheel [m]")
 
 
+#: What ``bound_by`` names for a window edge that sits on its search bound.
+SEARCH_BOUND = "search_bound"
+
+
+class LimitAt(_Doc):
+    """A limit at one setting."""
+
+    value: Measured = Field(description="the limited quantity (the wheel nearest its limit) in its unit")
+    bound: Measured = Field(description="the limit there (a stroke differs per axle) in the same unit")
+    margin: Measured = Field(description="normalised distance inside the limit (-excess): > 0 satisfied, "
+                                         "< 0 violated [-]")
+    axle: Axle | None = Field(None, exclude_if=lambda v: v is None,
+                              description="the axle whose window corner this is (the others at the recommendation)")
+    setting: dict[str, Finite] | None = Field(None, exclude_if=lambda v: v is None,
+                                              description="the corner: parameter -> value")
+
+
+class LimitResult(_Doc):
+    """One limit of the job (a metric constraint, a step-steer limit, travel, lift-off, sliding)."""
+
+    label: str = Field(description="how violated and bound_by name it")
+    scenario: str
+    metric: str
+    sense: Literal["max", "min"] = Field(description="the side of the worst term at the recommendation")
+    recommendation: LimitAt
+    corners: list[LimitAt] = Field(description="at each corner of each searched axle's window")
+    worst_margin: Measured = Field(description="the smallest margin over the recommendation and the corners [-]")
+    active: bool = Field(description="it cuts a window edge, or the recommendation is within 1 % of it")
+    binding: bool = Field(description="violated at some point the search evaluated; false: it never binds "
+                                      "anywhere in the search box (of the points evaluated)")
+    bounds: list[str] = Field(description="window edges it sets, as 'axle.parameter low|high'")
+    note: str | None = Field(None, exclude_if=lambda v: v is None)
+
+
+class AtBound(_Doc):
+    """A searched parameter whose optimum or window edge sits on a search bound."""
+
+    axle: Axle
+    parameter: str
+    side: Literal["low", "high"]
+    search_bound: Finite = Field(description="the bound's value")
+    what: list[str] = Field(description="what sits there: 'optimum', 'window low', 'window high', "
+                                        "'scenario <name>' (a scenario's own optimum)")
+
+
 class AxleWindowResult(pydantic.BaseModel):
     """The adjustment window of one axle.
 
@@ -126,7 +176,8 @@ class AxleWindowResult(pydantic.BaseModel):
                                                    description="coefficient ranges over C_crit [-]")
     critical_damping: Finite = Field(gt=0, description="C_crit of the corner at the damper [N s/m]")
     bound_by: dict[str, tuple[str, str]] = Field(
-        description="parameter -> [scenario setting the low end, scenario setting the high end]")
+        description="parameter -> [what sets the low end, what sets the high end]: the objective scenario whose "
+                    "optimum it is, the limit that cuts it (a LimitResult label), or 'search_bound'")
 
     @pydantic.model_validator(mode="after")
     def _known_quantities(self):
@@ -205,6 +256,11 @@ class JobResult(_Doc):
     objective: Measured = Field(description="weighted objective at the recommended setting [-]")
     scenarios: list[ScenarioResult] = Field(description="the objective scenarios, in job order")
     constraints: dict[str, ConstraintResult] = Field(description="constraint scenarios, by name")
+    limits: list[LimitResult] = Field([], description="every limit of the job at the recommendation and the "
+                                                     "window corners")
+    at_bound: list[AtBound] = Field([], description="parameters whose optimum or window edge sits on a search bound")
+    warnings: list[str] = Field([], description="what the result cannot decide: at_bound parameters and limits "
+                                               "that never bind (as the CLI prints them)")
     windows: dict[Axle, AxleWindowResult] = Field(description="adjustment window of each searched axle")
     objective_change: Measured = Field(description="(recommended - baseline) / baseline [-]")
     revalving: Revalving

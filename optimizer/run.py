@@ -93,7 +93,7 @@ def _run(job: Job, out_dir, progress, n_jobs: int, backend: str, cache_dir, plot
         ctx.progress.advance(results[-1].evaluations)
     optima = collect(ctx, results)
     final = final_batch(ctx, optima)
-    rep = report(ctx, optima, final, constraints(ctx, final), version, time.perf_counter() - t_start)
+    rep = report(ctx, optima, final, constraints(ctx, optima, final), version, time.perf_counter() - t_start)
     if out_dir is not None:
         rep = _write(Path(out_dir), ctx, optima, final, rep, plots, t_start)
     ctx.progress.done()

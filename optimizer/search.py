@@ -48,11 +48,17 @@ class Evaluation:
         Sum of normalised constraint excesses, 0 where feasible [-].
     violated_by : list of (str or None)
         Name of the worst violated constraint scenario per set.
+    limits : tuple of str
+        Labels of the job's limits (optimizer.evaluate.limit_terms), the same for every batch of a job.
+    excess : ndarray (batch, n_limits), optional
+        Largest signed normalised excess of each limit (> 0: violated; NaN: not a number).
     """
 
     objectives: np.ndarray
     violation: np.ndarray
     violated_by: list
+    limits: tuple = ()
+    excess: np.ndarray | None = None
 
 
 @dataclass
@@ -75,6 +81,9 @@ class Evaluator:
         Largest batch handed to ``simulate`` at once.
     progress : callable, optional
         ``progress(done, message)`` after each batch.
+    scales : ndarray, optional
+        Each objective's normaliser in the weighted objective (default 1: the weighted
+        mean of the objectives): weighted = sum_j w_j F_j / s_j / sum_j w_j.
     """
 
     names: tuple
@@ -85,7 +94,10 @@ class Evaluator:
     simulate: Callable[[np.ndarray], Evaluation]
     batch_size: int = 256
     progress: Callable[[int, str], None] | None = None
+    scales: np.ndarray | None = None
+    limits: tuple = ()
     X: list = field(default_factory=list)
+    E: list = field(default_factory=list)
     F: list = field(default_factory=list)
     V: list = field(default_factory=list)
     by: list = field(default_factory=list)
@@ -112,9 +124,13 @@ class Evaluator:
         for j in range(0, len(new), self.batch_size):
             rows = new[j:j + self.batch_size]
             ev = self.simulate(X[rows])
-            for r, f, v, b in zip(rows, ev.objectives, ev.violation, ev.violated_by):
+            if ev.limits:
+                self.limits = tuple(ev.limits)
+            exc = ev.excess if ev.excess is not None else np.zeros((len(rows), 0))
+            for r, f, v, b, e in zip(rows, ev.objectives, ev.violation, ev.violated_by, exc):
                 self._index[keys[r]] = len(self.X)
                 self.X.append(X[r].copy())
+                self.E.append(np.asarray(e, float))
                 self.F.append(np.asarray(f, float))
                 self.V.append(float(v))
                 self.by.append(b)
@@ -123,11 +139,24 @@ class Evaluator:
         idx = [self._index[k] for k in keys]
         return (np.array([self.F[i] for i in idx]), np.array([self.V[i] for i in idx]), [self.by[i] for i in idx])
 
+    def weighted(self, F) -> np.ndarray:
+        """The weighted objective of rows of objectives (normalised by :attr:`scales` when given)."""
+        F = np.asarray(F, float)
+        if self.scales is not None:
+            F = F / self.scales
+        return F @ self.weights / self.weights.sum()
+
+    def excess_history(self) -> np.ndarray:
+        """The signed excess of every limit (:attr:`limits`) at every evaluated point, (n, n_limits)."""
+        if not self.E:
+            return np.zeros((0, len(self.limits)))
+        return np.array(self.E)
+
     def target(self, which) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         """f(X) -> (value (n,), violation (n,)) for ``"weighted"`` or a scenario index."""
         def f(X):
             F, V, _ = self(X)
-            val = F @ self.weights / self.weights.sum() if which == "weighted" else F[:, which]
+            val = self.weighted(F) if which == "weighted" else F[:, which]
             return val, V
         return f
 
@@ -143,7 +172,7 @@ class Evaluator:
         X, F, V, _ = self.history()
         if X.shape[0] == 0:
             return None, float("nan")
-        val = F @ self.weights / self.weights.sum() if which == "weighted" else F[:, which]
+        val = self.weighted(F) if which == "weighted" else F[:, which]
         mask = V <= 0 if feasible_only else np.ones_like(V, bool)
         if not mask.any():
             return None, float("nan")

@@ -33,7 +33,10 @@ import numpy as np
 from damperopt.errors import InputError
 
 __all__ = ["Interval", "AxleWindow", "envelope", "shrink_to_feasible", "coefficient_ranges",
-           "damping_ratio_ranges", "box_corners"]
+           "damping_ratio_ranges", "box_corners", "bound_side", "mark_search_bounds", "BOUND_TOLERANCE"]
+
+#: A value within this share of its search span of a search bound sits on it.
+BOUND_TOLERANCE = 1e-3
 
 Interval = tuple[float, float]
 
@@ -137,6 +140,33 @@ def shrink_to_feasible(
             bound_by[p][1] = res[i_hi + 1][1] or "constraint"
         params[p] = (float(grid[i_lo]), float(grid[i_hi]))
     return AxleWindow(params, bound_by)
+
+
+def bound_side(value: float, lo: float, hi: float, tol: float = BOUND_TOLERANCE) -> str | None:
+    """``"low"`` or ``"high"`` when ``value`` sits on that search bound (within ``tol`` of the span),
+    else None; a parameter not searched (``hi <= lo``) is on neither."""
+    if not hi > lo:
+        return None
+    if value <= lo + tol * (hi - lo):
+        return "low"
+    if value >= hi - tol * (hi - lo):
+        return "high"
+    return None
+
+
+def mark_search_bounds(window: AxleWindow, bounds: Mapping[str, Interval], label: str = "search_bound") -> AxleWindow:
+    """``window`` with ``bound_by`` naming ``label`` at each edge that sits on its search bound
+    (the search box, not a scenario or a constraint, decides it)."""
+    bound_by = {p: list(v) for p, v in window.bound_by.items()}
+    for p, (a, b) in window.params.items():
+        if p not in bounds or p not in bound_by:
+            continue
+        lo, hi = bounds[p]
+        if bound_side(a, lo, hi) == "low":
+            bound_by[p][0] = label
+        if bound_side(b, lo, hi) == "high":
+            bound_by[p][1] = label
+    return AxleWindow(dict(window.params), bound_by)
 
 
 def box_corners(intervals: Mapping[str, Interval]) -> list[dict[str, float]]:

@@ -11,14 +11,15 @@ Per search problem (:func:`optimizer.evaluate.problems_for`)::
 then, over the job (:mod:`.problems` collects the problems into :class:`JobOptima`)::
 
     final_batch       JobOptima          -> FinalRuns       baseline, recommendation, scenario optima
-    constraints       FinalRuns          -> {name: ConstraintResult}
+    constraints       JobOptima, FinalRuns -> Constraints  constraint scenarios; every limit at the
+                                                          recommendation and the window corners
     report            all of the above   -> JobResult, RevalvingSpec
 
 :func:`optimizer.run.run_job` runs them in that order and writes the outputs.
 """
 
 from damperopt.optimizer.pipeline.context import JobFailed, Progress, RunContext
-from damperopt.optimizer.pipeline.final import FinalRuns, constraints, final_batch
+from damperopt.optimizer.pipeline.final import Constraints, FinalRuns, constraints, final_batch
 from damperopt.optimizer.pipeline.intervals import Lines, interval_lines
 from damperopt.optimizer.pipeline.optima import Optima, refine, scenario_optima
 from damperopt.optimizer.pipeline.problems import JobOptima, ProblemResult, collect, solve_problem
@@ -28,4 +29,4 @@ from damperopt.optimizer.pipeline.windows import windows
 
 __all__ = ["RunContext", "Progress", "JobFailed", "Searched", "search", "Optima", "scenario_optima", "refine",
            "Lines", "interval_lines", "windows", "ProblemResult", "JobOptima", "solve_problem", "collect",
-           "FinalRuns", "final_batch", "constraints", "Report", "report"]
+           "FinalRuns", "final_batch", "constraints", "Constraints", "Report", "report"]

@@ -8,7 +8,7 @@ from typing import Any, Callable
 import numpy as np
 
 from damperopt.models.vehicle import Vehicle
-from damperopt.optimizer.jobs import Job
+from damperopt.optimizer.jobs import Job, normalised
 
 __all__ = ["RunContext", "Progress", "JobFailed"]
 
@@ -62,6 +62,9 @@ class RunContext:
     backend : str
         joblib backend.
     progress : Progress
+    normalise : bool
+        The weighted objective divides each term by its baseline value
+        (:func:`optimizer.jobs.normalised`).
     """
 
     job: Job
@@ -72,13 +75,26 @@ class RunContext:
     n_jobs: int
     backend: str
     progress: Progress
+    normalise: bool = False
 
     @classmethod
     def of(cls, job: Job, memory: Any, n_jobs: int, backend: str, progress: Progress) -> "RunContext":
         objectives = tuple(s for s in job.scenarios if s.role == "objective")
         return cls(job, job.vehicle_spec(), objectives, np.array([s.weight for s in objectives], float), memory,
-                   n_jobs, backend, progress)
+                   n_jobs, backend, progress, normalised(job))
 
-    def weighted(self, F: np.ndarray) -> np.ndarray:
-        """The weighted objective of rows of objective columns."""
+    def scales(self, baseline: np.ndarray) -> np.ndarray | None:
+        """Each term's normaliser given the baseline's objectives on the same wheels: the
+        baseline value where the job normalises (1 where it is not finite and positive, e.g.
+        a lift-off share of 0), else None (the weighted mean of the raw objectives)."""
+        if not self.normalise:
+            return None
+        b = np.asarray(baseline, float)
+        return np.where(np.isfinite(b) & (b > 0), b, 1.0)
+
+    def weighted(self, F: np.ndarray, scales: np.ndarray | None = None) -> np.ndarray:
+        """The weighted objective of rows of objective columns (each divided by ``scales`` when given)."""
+        F = np.asarray(F, float)
+        if scales is not None:
+            F = F / scales
         return F @ self.weights / self.weights.sum()

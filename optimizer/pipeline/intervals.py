@@ -123,5 +123,5 @@ def interval_lines(ctx: RunContext, s: Searched, optima: "Optima") -> Lines:
         x_wr = x_w.copy()
         for i, grid, X in w_lines:
             F, V, _ = ev(X)
-            x_wr[i] = vertex(grid, ctx.weighted(F), V <= 0, x_w[i])
+            x_wr[i] = vertex(grid, ev.weighted(F), V <= 0, x_w[i])
     return Lines(lines, intervals, vertices, x_wr)

@@ -62,5 +62,5 @@ def refine(ctx: RunContext, s: Searched, optima: Optima, lines: Lines) -> Optima
     for j, n in enumerate(names):
         if V[j] <= 0 and F[j, j] < xs[n][1]:
             xs[n] = (cand[j].copy(), float(F[j, j]))
-    x_w = lines.weighted_vertex if V[-1] <= 0 and ctx.weighted(F[-1]) < s.fun else optima.weighted
+    x_w = lines.weighted_vertex if V[-1] <= 0 and s.evaluator.weighted(F[-1]) < s.fun else optima.weighted
     return replace(optima, scenario=xs, weighted=x_w)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping, Sequence
+
+import numpy as np
 
 from damperopt.optimizer.evaluate import Problem
 from damperopt.optimizer.pipeline.context import RunContext
@@ -14,7 +16,7 @@ from damperopt.optimizer.pipeline.windows import windows
 from damperopt.optimizer.result import SearchInfo
 from damperopt.optimizer.windows import AxleWindow
 
-__all__ = ["ProblemResult", "JobOptima", "solve_problem", "collect"]
+__all__ = ["ProblemResult", "JobOptima", "solve_problem", "collect", "binding_limits"]
 
 Values = Mapping[str, Mapping[str, float]]  # axle -> parameter -> value
 
@@ -39,6 +41,8 @@ class ProblemResult:
         Axle -> its window.
     evaluations : int
         Parameter sets simulated for the problem.
+    binding : mapping
+        Limit label -> whether it is violated at some point the problem's search evaluated.
     """
 
     label: str
@@ -49,6 +53,13 @@ class ProblemResult:
     lines: Mapping[str, Mapping[str, tuple]]
     windows: Mapping[str, AxleWindow]
     evaluations: int
+    binding: Mapping[str, bool] = field(default_factory=dict)
+
+
+def binding_limits(ev) -> dict[str, bool]:
+    """Limit label -> violated (or not a number) at some point of the evaluator's history."""
+    E = ev.excess_history()
+    return {lab: bool(E.shape[0] and np.any(~(E[:, k] <= 0))) for k, lab in enumerate(ev.limits)}
 
 
 def solve_problem(ctx: RunContext, problem: Problem) -> ProblemResult:
@@ -61,7 +72,8 @@ def solve_problem(ctx: RunContext, problem: Problem) -> ProblemResult:
     return ProblemResult(
         label=searched.label, info=searched.info, optimum=problem.split(optima.weighted),
         scenario_optima={n: problem.split(x) for n, (x, _) in optima.scenario.items()},
-        intervals=lines.intervals, lines=lines.lines, windows=wins, evaluations=searched.evaluator.nfev)
+        intervals=lines.intervals, lines=lines.lines, windows=wins, evaluations=searched.evaluator.nfev,
+        binding=binding_limits(searched.evaluator))
 
 
 @dataclass(frozen=True)
@@ -80,6 +92,8 @@ class JobOptima:
     windows : mapping
         Searched axle -> its window.
     evaluations : int
+    binding : mapping
+        Limit label -> violated at some point any problem's search evaluated.
     """
 
     search: Mapping[str, SearchInfo]
@@ -89,6 +103,7 @@ class JobOptima:
     lines: Mapping[str, Mapping[str, tuple]]
     windows: Mapping[str, AxleWindow]
     evaluations: int
+    binding: Mapping[str, bool] = field(default_factory=dict)
 
 
 def collect(ctx: RunContext, results: Sequence[ProblemResult]) -> JobOptima:
@@ -98,7 +113,10 @@ def collect(ctx: RunContext, results: Sequence[ProblemResult]) -> JobOptima:
     intervals: dict = {s.name: {} for s in ctx.objectives}
     lines: dict = {}
     wins: dict = {}
+    binding: dict = {}
     for r in results:
+        for lab, b in r.binding.items():
+            binding[lab] = binding.get(lab, False) or b
         for a, vals in r.optimum.items():
             optimum[a].update(vals)
         for n, opt_by_axle in r.scenario_optima.items():
@@ -111,4 +129,4 @@ def collect(ctx: RunContext, results: Sequence[ProblemResult]) -> JobOptima:
             lines.setdefault(p, {}).update(by_sc)
         wins.update(r.windows)
     return JobOptima({r.label: r.info for r in results}, optimum, per_sc, intervals, lines, wins,
-                     sum(r.evaluations for r in results))
+                     sum(r.evaluations for r in results), binding)

@@ -8,15 +8,16 @@ from dataclasses import dataclass
 from damperopt.models.damping import critical_damping
 from damperopt.models.vehicle import corner_sprung_mass
 from damperopt.optimizer.evaluate import searched_damper
-from damperopt.optimizer.jobs import spec_hash
+from damperopt.optimizer.jobs import scenario_metric, spec_hash
 from damperopt.optimizer.pipeline.context import RunContext
-from damperopt.optimizer.pipeline.final import FinalRuns
+from damperopt.optimizer.pipeline.final import Constraints, FinalRuns
 from damperopt.optimizer.pipeline.problems import JobOptima
-from damperopt.optimizer.result import AxleWindowResult, Baseline, ConstraintResult, JobResult, ScenarioResult
+from damperopt.optimizer.result import (AtBound, AxleWindowResult, Baseline, JobResult, LimitResult,
+                                        ScenarioResult)
 from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving
-from damperopt.optimizer.windows import coefficient_ranges, damping_ratio_ranges
+from damperopt.optimizer.windows import bound_side, coefficient_ranges, damping_ratio_ranges
 
-__all__ = ["Report", "report", "SCENARIO_METRICS"]
+__all__ = ["Report", "report", "SCENARIO_METRICS", "at_bound", "warnings"]
 
 #: Metrics reported per objective scenario at its optimum (per wheel).
 SCENARIO_METRICS = ("fz_rms", "fz_dlc", "body_acc_rms", "travel_rms", "travel_peak", "damper_velocity_rms",
@@ -62,19 +63,55 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     return AxleWindowResult(**out), revalving
 
 
-def report(ctx: RunContext, optima: JobOptima, final: FinalRuns, constraints: dict[str, ConstraintResult],
+def at_bound(ctx: RunContext, optima: JobOptima) -> list[AtBound]:
+    """Each searched parameter whose recommended value, window edge or a scenario's own optimum
+    sits on its search bound (within :data:`optimizer.windows.BOUND_TOLERANCE` of the span)."""
+    out = []
+    for a in ctx.job.search.axles:
+        win = optima.windows[a].params
+        for p, (lo, hi) in ctx.job.search.parameters.items():
+            found: dict[str, list[str]] = {"low": [], "high": []}
+            side = bound_side(optima.optimum[a][p], lo, hi)
+            if side:
+                found[side].append("optimum")
+            for k, edge in enumerate(win.get(p, ())):
+                side = bound_side(edge, lo, hi)
+                if side:
+                    found[side].append(f"window {('low', 'high')[k]}")
+            for s in ctx.objectives:
+                side = bound_side(optima.scenario_optima[s.name][a][p], lo, hi)
+                if side:
+                    found[side].append(f"scenario {s.name}")
+            for side, what in found.items():
+                if what:
+                    out.append(AtBound(axle=a, parameter=p, side=side, search_bound=(lo, hi)[side == "high"],
+                                       what=what))
+    return out
+
+
+def warnings(flags: list[AtBound], limits: list[LimitResult]) -> list[str]:
+    """One line per at_bound parameter and per limit that never binds (what the CLI prints)."""
+    lines = [f"at_bound: {f.axle}.{f.parameter} sits on its search {f.side} bound {f.search_bound:g} "
+             f"({', '.join(f.what)}); widen search.parameters.{f.parameter} to decide it" for f in flags]
+    lines += [f"not binding: {lim.label} {lim.note}" for lim in limits if not lim.binding]
+    return lines
+
+
+def report(ctx: RunContext, optima: JobOptima, final: FinalRuns, constraints: Constraints,
            version: str, elapsed_s: float) -> Report:
     """Assemble the result document (``artifacts`` empty: the writer adds the plots it writes)."""
     job = ctx.job
     objectives = final.objectives
     base_objs, rec_objs = objectives[0], objectives[1]
-    base_obj, rec_obj = float(ctx.weighted(base_objs)), float(ctx.weighted(rec_objs))
+    scales = ctx.scales(base_objs)  # on every searched wheel, as the job-level figures
+    base_obj, rec_obj = float(ctx.weighted(base_objs, scales)), float(ctx.weighted(rec_objs, scales))
     scenarios = []
     for j, s in enumerate(ctx.objectives):
         r = final.runs[[k for k, sc in enumerate(job.scenarios) if sc.name == s.name][0]]
         metrics = {m: {w: float(r[m][2 + j, k]) for k, w in enumerate(r.wheels)} for m in SCENARIO_METRICS if m in r}
         scenarios.append(ScenarioResult(
-            name=s.name, weight=s.weight, optimum=optima.scenario_optima[s.name], objective=float(objectives[2 + j, j]),
+            name=s.name, weight=s.weight, metric=scenario_metric(job, s),
+            normaliser=None if scales is None else float(scales[j]), optimum=optima.scenario_optima[s.name], objective=float(objectives[2 + j, j]),
             baseline_objective=float(base_objs[j]), metrics=metrics, intervals=optima.intervals[s.name]))
     header = {"job": job.name, "spec_hash": spec_hash(job), "vehicle": ctx.base.name or "", "version": version}
     windows, axles_rev = {}, []
@@ -82,12 +119,15 @@ def report(ctx: RunContext, optima: JobOptima, final: FinalRuns, constraints: di
         windows[a], rev = _axle_window(ctx, optima, a)
         axles_rev.append(rev)
     revalving = RevalvingSpec(header, tuple(axles_rev))
+    flags = at_bound(ctx, optima)
+    evaluations = optima.evaluations + final.size + constraints.evaluations + (len(optima.search) if ctx.normalise else 0)
     result = JobResult(
         name=job.name, spec_hash=header["spec_hash"], version=version, model=job.model, method=job.search.method,
-        evaluations=optima.evaluations + final.size, search=dict(optima.search), elapsed_s=round(elapsed_s, 3),
+        evaluations=evaluations, search=dict(optima.search), elapsed_s=round(elapsed_s, 3),
         baseline=Baseline(objective=base_obj, per_scenario={s.name: float(base_objs[j])
                                                             for j, s in enumerate(ctx.objectives)}),
-        optimum=optima.optimum, objective=rec_obj, scenarios=scenarios, constraints=constraints, windows=windows,
+        optimum=optima.optimum, objective=rec_obj, scenarios=scenarios, constraints=constraints.scenarios,
+        limits=constraints.limits, at_bound=flags, warnings=warnings(flags, constraints.limits), windows=windows,
         objective_change=(rec_obj - base_obj) / base_obj if base_obj else None,
         revalving=revalving.to_dict(), artifacts=[])
     return Report(result, revalving)

@@ -7,12 +7,12 @@ from typing import Callable
 
 import numpy as np
 
-from damperopt.optimizer.evaluate import Problem, make_simulate
+from damperopt.optimizer.evaluate import Problem, evaluator_json, make_simulate
 from damperopt.optimizer.pipeline.context import JobFailed, RunContext
 from damperopt.optimizer.result import SearchInfo
 from damperopt.optimizer.search import Evaluator, get_method
 
-__all__ = ["Searched", "search", "method_options"]
+__all__ = ["Searched", "search", "method_options", "normalisers"]
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class Searched:
     info: SearchInfo
 
 
-def method_options(ctx: RunContext, problem: Problem) -> dict:
+def method_options(ctx: RunContext, problem: Problem, scales: np.ndarray | None = None) -> dict:
     """The search method's options: the job's, the grid counts, the CasADi solver."""
     job = ctx.job
     opts = dict(job.search.options)
@@ -57,8 +57,18 @@ def method_options(ctx: RunContext, problem: Problem) -> dict:
     if job.search.method == "casadi":
         from damperopt.optimizer.casadi_qc import casadi_solver
 
-        opts["casadi_solver"] = casadi_solver(job, ctx.base, problem)
+        opts["casadi_solver"] = casadi_solver(job, ctx.base, problem, scales)
     return opts
+
+
+def normalisers(ctx: RunContext, problem: Problem) -> np.ndarray | None:
+    """The terms' normalisers of a problem: each objective scenario's objective with the
+    vehicle file's own dampers on the problem's wheels, when the job normalises
+    (:meth:`RunContext.scales`); None otherwise (nothing simulated)."""
+    if not ctx.normalise:
+        return None
+    ev, _ = evaluator_json(ctx.job, ctx.memory)([ctx.base], problem.axles)
+    return ctx.scales(ev.objectives[0])
 
 
 def search(ctx: RunContext, problem: Problem) -> Searched:
@@ -70,11 +80,12 @@ def search(ctx: RunContext, problem: Problem) -> Searched:
         No parameter set in the search box meets the constraints.
     """
     label = "+".join(problem.axles)
+    scales = normalisers(ctx, problem)
     ev = Evaluator(problem.names, problem.lower, problem.upper, tuple(s.name for s in ctx.objectives), ctx.weights,
                    make_simulate(ctx.job, ctx.base, problem, ctx.n_jobs, ctx.backend, ctx.memory),
-                   progress=ctx.progress.callback(label))
+                   progress=ctx.progress.callback(label), scales=scales)
     method = get_method(ctx.job.search.method)
-    opts = method_options(ctx, problem)
+    opts = method_options(ctx, problem, scales)
     res = method(ev, "weighted", opts)
     info = SearchInfo(method=res.method, message=res.message, evaluations=ev.nfev,
                       gradient_evaluations=res.get("gradient_evaluations"))

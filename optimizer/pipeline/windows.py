@@ -12,7 +12,8 @@ import numpy as np
 from damperopt.optimizer.pipeline.context import RunContext
 from damperopt.optimizer.pipeline.optima import Optima
 from damperopt.optimizer.pipeline.search import Searched
-from damperopt.optimizer.windows import AxleWindow, envelope, shrink_to_feasible
+from damperopt.optimizer.result import SEARCH_BOUND
+from damperopt.optimizer.windows import AxleWindow, envelope, mark_search_bounds, shrink_to_feasible
 
 __all__ = ["windows"]
 
@@ -41,7 +42,7 @@ def _feasibility_rows(ctx: RunContext, s: Searched, optima: Optima) -> list[np.n
 
 def windows(ctx: RunContext, s: Searched, optima: Optima) -> dict[str, AxleWindow]:
     """The window of each axle of the problem, ``bound_by`` naming the scenario or the
-    constraint that sets each end."""
+    constraint that sets each end, or ``search_bound`` for an end on its search bound."""
     problem, ev, x_w = s.problem, s.evaluator, optima.weighted
     pre = _feasibility_rows(ctx, s, optima)
     if pre:
@@ -61,5 +62,6 @@ def windows(ctx: RunContext, s: Searched, optima: Optima) -> dict[str, AxleWindo
 
         shrunk = shrink_to_feasible(AxleWindow(free, {p: w.bound_by[p] for p in free}), recommended[a], feasible,
                                     points=ctx.job.window.points)
-        out[a] = AxleWindow({**w.params, **shrunk.params}, {**w.bound_by, **shrunk.bound_by})
+        out[a] = mark_search_bounds(AxleWindow({**w.params, **shrunk.params}, {**w.bound_by, **shrunk.bound_by}),
+                                    ctx.job.search.parameters, SEARCH_BOUND)
     return out

@@ -45,14 +45,14 @@ STRAIGHT = {"name": "straight", "kind": "straight_line", "speed": 20.0, "settle"
     (_three({"kind": "bump", "speed": 3, "road": FLAT, "tolerance": 2}), r"^scenarios\.2\.tolerance = 2: ",
      "scenarios.2.tolerance"),
     (_three({"kind": "straight_line", "speed": 3, "road": FLAT, "radius": 8}),
-     r"^scenarios\.2\.radius: unknown key \(allowed keys: duration, kind, name, road, role, settle, speed, step, weight\)",
+     r"^scenarios\.2\.radius: unknown key \(allowed keys: duration, kind, metric, name, road, role, settle, speed, step, weight\)",
      "scenarios.2.radius"),
     (_three({"kind": "straight_line", "speed": 3, "road": {"kind": "flatt"}}), r"^scenarios\.2\.road\.kind = 'flatt'",
      "scenarios.2.road.kind"),
     (_three({"kind": "skidpad", "radius": 8.3, "speed": 10}), r"^scenarios\.2\.kind = 'skidpad': needs the full-car",
      "scenarios.2.kind"),
     (_full({"name": "sk", "kind": "skidpad", "radius": 8.3, "speed": 10, "radiuss": 1}),
-     r"^scenarios\.1\.radiuss: unknown key \(allowed keys: direction, duration, kind, lateral_acceleration, name, "
+     r"^scenarios\.1\.radiuss: unknown key \(allowed keys: direction, duration, kind, lateral_acceleration, metric, name, "
      r"radius, road, role, settle, speed, step, transition, weight\)", "scenarios.1.radiuss"),
     (_full({"name": "sk", "kind": "skidpad", "radius": 8.3, "speed": 10, "step": 0.02}),
      r"^scenarios\.1\.step = 0\.02: Input should be less than or equal to 0\.01", "scenarios.1.step"),

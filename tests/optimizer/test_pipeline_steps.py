@@ -9,6 +9,7 @@ from damperopt.optimizer.jobs import count_evaluations, parse_job
 from damperopt.optimizer.pipeline import (ProblemResult, Progress, RunContext, collect, constraints, final_batch,
                                           interval_lines, refine, report, scenario_optima, search, windows)
 from damperopt.optimizer.pipeline.intervals import interval, vertex
+from damperopt.optimizer.pipeline.problems import binding_limits
 from damperopt.optimizer.run import package_version, run_job
 
 
@@ -56,11 +57,11 @@ def test_run_job_is_the_composition_of_the_steps(job_doc):
         assert o2.scenario["straight"][1] <= o.scenario["straight"][1]  # refinement never makes it worse
         results.append(ProblemResult(s.label, s.info, problem.split(o2.weighted),
                                      {n: problem.split(x) for n, (x, _) in o2.scenario.items()}, lines.intervals,
-                                     lines.lines, w, s.evaluator.nfev))
+                                     lines.lines, w, s.evaluator.nfev, binding_limits(s.evaluator)))
         ctx.progress.advance(s.evaluator.nfev)
     optima = collect(ctx, results)
     final = final_batch(ctx, optima)
-    by_steps = report(ctx, optima, final, constraints(ctx, final), package_version(), 0.0).result.to_document()
+    by_steps = report(ctx, optima, final, constraints(ctx, optima, final), package_version(), 0.0).result.to_document()
     direct = run_job(job, None, plots=False)
     for r in (by_steps, direct):
         r.pop("elapsed_s")
