@@ -22,11 +22,13 @@ explains why they are held over a step):
 - with a lateral tyre law, ``r_y = Fy(alpha, max(Fz, 0)) - C0 alpha``.
 
 The time loop is compiled (:mod:`models._compiled`, numba, cached on disk on first
-use) and runs the batch in blocks in parallel: ``numba.get_num_threads()`` blocks
-(set by ``NUMBA_NUM_THREADS``; joblib's loky workers get ``cpu_count // n_jobs``
-so workers and threads never oversubscribe the cores), never smaller than
-:data:`MIN_BLOCK` members. Outputs are handed out chunk by chunk (or summed into the
-ride accumulator inside the loop), so memory does not grow with the duration.
+use: :func:`warm`) and runs the batch in blocks of about :data:`BLOCK` members. A
+batch of :data:`PARALLEL_MIN` members or more runs its blocks in parallel on
+``numba.get_num_threads()`` threads (``NUMBA_NUM_THREADS``, all cores by default;
+joblib's loky workers get ``cpu_count // n_jobs``, so workers and threads never
+oversubscribe the cores); a smaller one runs in the calling thread. Outputs are
+handed out chunk by chunk (or summed into the ride accumulator inside the loop), so
+memory does not grow with the duration.
 
 One divergence check: at the end of every chunk a state that is non-finite or
 beyond ``limit`` raises :class:`~damperopt.errors.SimulationDiverged` with the time,
@@ -43,7 +45,7 @@ from damperopt.errors import SimulationDiverged
 from damperopt.models.metrics import RideAccumulator, uniform_edges
 
 __all__ = ["Form", "sparse_form", "Corners", "Tyres", "Stepper", "run", "diverged", "suggested_step",
-           "n_blocks", "BLOCK", "warm"]
+           "n_blocks", "BLOCK", "PARALLEL_MIN", "warm"]
 
 #: Smallest batch run in parallel: a parallel region waits for its slowest thread, which on
 #: a busy machine costs up to a scheduler time slice per call; below this the batch runs in
