@@ -25,7 +25,7 @@ from damperopt.roads.synthesis import synthesize_two_tracks
 
 __all__ = [
     "IsoRoad", "PsdRoad", "FlatRoad", "CsvRoad", "RoadSpec", "Road",
-    "parse_road", "generate", "read_csv", "write_csv", "ROAD_KINDS",
+    "parse_road", "generate", "read_csv", "read_csv_text", "write_csv", "ROAD_KINDS",
 ]
 
 ISO_BAND = (0.011, 2.83)
@@ -107,11 +107,21 @@ class FlatRoad(_Base):
 
 
 class CsvRoad(Spec):
-    """Measured profiles from a CSV file with columns ``x_m, z_left_m, z_right_m``."""
+    """Measured profiles, CSV with columns ``x_m, z_left_m, z_right_m``: a file ``path``
+    (read by the command line, relative to the document naming it) or its ``content``
+    (the CSV text: what a request to the service carries; no server file is ever read for it)."""
 
     kind: Literal["csv"]
-    path: str
+    path: str | None = None
+    content: str | None = Field(None, min_length=1, description="the CSV text (x_m, z_left_m, z_right_m)")
     events: tuple[Event, ...] = ()
+
+    @model_validator(mode="after")
+    def _path_or_content(self) -> Self:
+        if (self.path is None) == (self.content is None):
+            raise ValueError("path / content: give exactly one of path (a CSV file, command line only) and "
+                             "content (the CSV text)")
+        return self
 
 
 RoadSpec = IsoRoad | PsdRoad | FlatRoad | CsvRoad
@@ -204,12 +214,17 @@ def generate(spec: RoadSpec | dict[str, Any], base_dir: str | Path | None = None
     """
     spec = parse_road(spec)
     if isinstance(spec, CsvRoad):
-        p = Path(spec.path)
-        if base_dir is not None and not p.is_absolute():
-            p = Path(base_dir) / p
-        road = read_csv(p)
+        if spec.content is not None:
+            road = read_csv_text(spec.content)
+            meta = {"kind": "csv"}
+        else:
+            p = Path(spec.path)
+            if base_dir is not None and not p.is_absolute():
+                p = Path(base_dir) / p
+            road = read_csv(p)
+            meta = {"kind": "csv", "path": str(p)}
         zl, zr = apply_events(road.x, road.z_left, road.z_right, spec.events)
-        return Road(road.x, zl, zr, road.dx, meta={"kind": "csv", "path": str(p)})
+        return Road(road.x, zl, zr, road.dx, meta=meta)
     n = int(np.floor(spec.length / spec.dx + 1e-9))
     x = np.arange(n + 1) * spec.dx
     if isinstance(spec, FlatRoad):
@@ -242,27 +257,40 @@ def read_csv(path: str | Path) -> Road:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"road.path = {str(p)!r}: file not found", field="road.path")
+    road = _read_frame(p, str(p))
+    return Road(road.x, road.z_left, road.z_right, road.dx, meta={"kind": "csv", "path": str(p)})
+
+
+def read_csv_text(text: str, where: str = "road.content") -> Road:
+    """A measured two-track profile from its CSV text (as :func:`read_csv`; errors name ``where``)."""
+    import io
+
+    return _read_frame(io.StringIO(text), where)
+
+
+def _read_frame(source: Any, label: str) -> Road:
     try:
-        df = pd.read_csv(p)
+        df = pd.read_csv(source)
     except Exception as exc:  # noqa: BLE001 - pandas raises many types for bad files
-        raise InputError(f"{p}: cannot be read as CSV: {exc}") from None
+        raise InputError(f"{label}: cannot be read as CSV: {exc}") from None
     missing = [c for c in CSV_COLUMNS if c not in df.columns]
     if missing:
-        raise InputError(f"{p}: missing column(s) {', '.join(missing)}; a road CSV needs {', '.join(CSV_COLUMNS)}")
+        raise InputError(f"{label}: missing column(s) {', '.join(missing)}; a road CSV needs {', '.join(CSV_COLUMNS)}")
     try:
         arr = df[list(CSV_COLUMNS)].to_numpy(dtype=float)
     except ValueError:
-        raise InputError(f"{p}: columns {', '.join(CSV_COLUMNS)} must be numeric") from None
+        raise InputError(f"{label}: columns {', '.join(CSV_COLUMNS)} must be numeric") from None
     if len(arr) < 2:
-        raise InputError(f"{p}: needs at least 2 rows, has {len(arr)}")
+        raise InputError(f"{label}: needs at least 2 rows, has {len(arr)}")
     if not np.all(np.isfinite(arr)):
-        raise InputError(f"{p}: contains non-finite values (NaN or inf)")
+        raise InputError(f"{label}: contains non-finite values (NaN or inf)")
     x = arr[:, 0]
     d = np.diff(x)
     dx = float(np.mean(d))
     if not np.all(d > 0) or np.max(np.abs(d - dx)) > 1e-6 * max(dx, 1e-12) + 1e-9:
-        raise InputError(f"{p}: x_m must increase with uniform spacing (found steps {d.min():.6g} to {d.max():.6g} m)")
-    return Road(x - x[0], arr[:, 1], arr[:, 2], dx, meta={"kind": "csv", "path": str(p)})
+        raise InputError(f"{label}: x_m must increase with uniform spacing (found steps {d.min():.6g} to "
+                         f"{d.max():.6g} m)")
+    return Road(x - x[0], arr[:, 1], arr[:, 2], dx, meta={"kind": "csv"})
 
 
 def write_csv(road: Road, path: str | Path) -> None:
