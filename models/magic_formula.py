@@ -497,6 +497,12 @@ def lateral_packed(c, alpha, fz):
     slip angle of the file is ``-alpha``; with ``s`` = ``side``, ``Fy = s Fy0_file(-s alpha)``.
     Plain NumPy operations, so that the compiled loop (numba) runs this same function on
     scalars; ``c`` is (..., 16) and broadcasts with ``alpha`` and ``fz``.
+
+    The compiled loop (:mod:`models._compiled`) inlines this function and numba caches the
+    loop on disk keyed by *that* file only: after editing this function, delete
+    ``models/__pycache__/_compiled.*.nbi`` / ``.nbc`` (a fresh clone, as in CI, has none).
+    ``tests/models/test_tir_full_car.py`` compares the loop's forces with :func:`fy0` and
+    fails on a stale cache.
     """
     s = c[..., 1]
     fz0 = c[..., 2]
