@@ -182,6 +182,15 @@ def diverged(time: float, step: float, recommended: float | None) -> SimulationD
         f"the step is too large for the stiffest mode; use step <= {sug:.3g} s", time, step, sug)
 
 
+def _scheduling(parallel: bool):
+    """Blocks handed out one at a time to the threads (dynamic scheduling): on a busy
+    machine a thread that loses its core delays one block, not its whole static share."""
+    import contextlib
+
+    import numba
+    return numba.parallel_chunksize(1) if parallel else contextlib.nullcontext()
+
+
 def _threads() -> int:
     import numba
     return numba.get_num_threads()
@@ -302,19 +311,20 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
                    _c(cr.ct))
     Md, dense_m = _dense(M, n, stepper.width)
     Od, dense_o = _dense(outputs, p, stepper.width + 3 * nc)
-    for k0 in range(0, steps, T_chunk):
-        T = min(T_chunk, steps - k0)
-        kernel(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col, slip.val,
-                   *corner_args, has_damper, tabf, law_idx, npts, inv_vs, umax, bool(cr.sanitise), *tyre_args,
+    with _scheduling(kernel is step_chunk):
+        for k0 in range(0, steps, T_chunk):
+            T = min(T_chunk, steps - k0)
+            kernel(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col,
+                   slip.val, *corner_args, has_damper, tabf, law_idx, npts, inv_vs, umax, bool(cr.sanitise), *tyre_args,
                    outputs.row, outputs.col, outputs.val, Od, dense_o, const, keep_y, Y,
                    acc_on, int(sum_from), cols, S.static, S.s, S.ss, S.lift, S.peak, S.hist, S.edges,
                    e0, inv_de, float(limit), status)
-        if status.any():
-            raise diverged((k0 + T) * stepper.step, stepper.step, recommended)
-        if acc_on:
-            S.n += max(0, k0 + T - max(k0, sum_from))
-        if keep_y:
-            on_chunk(k0, Y[:T])
+            if status.any():
+                raise diverged((k0 + T) * stepper.step, stepper.step, recommended)
+            if acc_on:
+                S.n += max(0, k0 + T - max(k0, sum_from))
+            if keep_y:
+                on_chunk(k0, Y[:T])
     return _c(x.T)
 
 
