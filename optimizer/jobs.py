@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
@@ -26,7 +28,8 @@ from damperopt.spec import Spec, load_document, parse
 
 __all__ = ["Job", "JobScenario", "JOB_SCENARIO_CLASSES", "check_scenario_kind", "SearchSpec", "parse_job", "load_job", "spec_hash", "count_evaluations",
            "SEARCH_PARAMETERS", "METRICS", "PARAMETER_LIMITS", "MetricConstraint", "metrics_of", "scenario_metric",
-           "normalised", "known_metrics"]
+           "normalised", "known_metrics", "METHOD_OPTIONS", "JobLimits", "JobCost", "job_cost", "check_cost",
+           "check_document", "refuse_coercions", "search_evaluations"]
 
 NAME_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,63}$"
 
@@ -134,6 +137,32 @@ def _check_kinds(data: Any) -> None:
             check_scenario_kind(sc, data.get("model", "quarter"), f"scenarios.{i}")
 
 
+#: The options each search method reads (optimizer/search.py, optimizer/casadi_qc.py): name ->
+#: (type, lowest value). Any other key in ``search.options`` is refused.
+METHOD_OPTIONS: dict[str, dict[str, tuple[type, float]]] = {
+    "grid": {},
+    "scipy": {"seed": (int, 0), "popsize": (int, 1), "maxiter": (int, 1), "tol": (float, 0.0),
+              "polish_maxfev": (int, 0)},
+    "surrogate": {"samples": (int, 1), "rounds": (int, 1), "seed": (int, 0)},
+    "casadi": {"max_iter": (int, 1)},
+}
+
+
+def _check_options(method: str, options: dict) -> None:
+    known = METHOD_OPTIONS.get(method, {})
+    for k, v in options.items():
+        if k not in known:
+            raise ValueError(f"options.{k}: unknown option of method {method!r}; allowed: "
+                             f"{', '.join(known) or 'none'}")
+        kind, low = known[k]
+        ok = (isinstance(v, int) and not isinstance(v, bool)) if kind is int else (
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v))
+        if not ok:
+            raise ValueError(f"options.{k} = {v!r}: must be {'an integer' if kind is int else 'a finite number'}")
+        if v < low or (kind is float and v <= low):
+            raise ValueError(f"options.{k} = {v!r}: must be {'>=' if kind is int else '>'} {low:g}")
+
+
 class SearchSpec(Spec):
     axles: tuple[Literal["front", "rear"], ...] = ("front", "rear")
     coupled: bool = False
@@ -157,6 +186,7 @@ class SearchSpec(Spec):
 
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r}: unknown method; allowed: {', '.join(METHODS)}")
+        _check_options(self.method, self.options)
         known = SEARCH_PARAMETERS[self.damper_model]
         if not self.parameters:
             raise ValueError("parameters = {}: name at least one parameter to search with its [low, high] bounds")
@@ -355,6 +385,110 @@ def _check_semantics(job: Job) -> None:
                          field="search.max_evaluations")
 
 
+#: Deepest nesting of lists and mappings a job document may have.
+MAX_DEPTH = 32
+
+
+def check_document(data: Any, where: str = "", max_depth: int = MAX_DEPTH) -> None:
+    """A document's shape before its fields are validated: finite numbers only, nesting at most
+    ``max_depth`` (iterative: a deep document never exhausts the stack).
+
+    Raises
+    ------
+    InputError
+        Naming the first non-finite number or the first too-deep value by its dotted path.
+    """
+    stack: list[tuple[Any, str, int]] = [(data, where, 0)]
+    while stack:
+        value, path, depth = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError(f"{path or 'document'} = {value!r}: must be a finite number", field=path or None)
+        if isinstance(value, (dict, list, tuple)):
+            if depth >= max_depth:
+                raise InputError(f"{(path or 'document')[:200]}: nested deeper than {max_depth} levels",
+                                 field=(path or "document")[:200])
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            for k, v in items:
+                stack.append((v, f"{path}.{k}" if path else str(k), depth + 1))
+
+
+def _bare_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def refuse_coercions(raw: Any, clean: Any, where: str, units: bool = False) -> None:
+    """Refuse what validation silently converted: a boolean or a quoted number where a number
+    is expected, a number or a string where a boolean is; ``raw`` is the document given,
+    ``clean`` its validated dump (by alias). With ``units``, a string with a unit (``"61 N/mm"``,
+    :func:`damperopt.units.quantity`) is a number's accepted form; a quoted bare number is not.
+
+    Raises
+    ------
+    InputError
+        Naming the first such field by its dotted path.
+    """
+    stack: list[tuple[Any, Any, str]] = [(raw, clean, where)]
+    while stack:
+        r, c, path = stack.pop()
+        number = isinstance(c, (int, float)) and not isinstance(c, bool)
+        if isinstance(r, bool) and number:
+            raise InputError(f"{path} = {r!r}: must be a number, not a boolean", field=path)
+        if isinstance(r, str) and number and (not units or _bare_number(r)):
+            raise InputError(f"{path} = {r[:40]!r}: must be a number, not a string", field=path)
+        if isinstance(c, bool) and not isinstance(r, bool):
+            raise InputError(f"{path} = {r!r}: must be true or false", field=path)
+        if isinstance(r, dict) and isinstance(c, dict):
+            stack.extend((v, c[k], f"{path}.{k}") for k, v in r.items() if k in c)
+        elif isinstance(r, (list, tuple)) and isinstance(c, (list, tuple)) and len(r) == len(c):
+            stack.extend((rv, cv, f"{path}.{i}") for i, (rv, cv) in enumerate(zip(r, c)))
+
+
+def _inline_roads(data: dict, base_dir: str | Path | None) -> dict:
+    """A ``csv`` road's ``path``: refused without ``base_dir`` (a request never names a server
+    file), else read (relative to ``base_dir``) into the road's ``content``, so the job carries
+    the profile itself (its hash covers it; the service never reads the path)."""
+    scenarios = data.get("scenarios")
+    if not isinstance(scenarios, (list, tuple)):
+        return data
+    out = []
+    for i, sc in enumerate(scenarios):
+        road = sc.get("road") if isinstance(sc, dict) else None
+        if isinstance(road, dict) and road.get("kind") == "csv" and road.get("path") is not None:
+            field = f"scenarios.{i}.road.path"
+            shown = repr(road["path"])[:80]
+            if base_dir is None:
+                raise InputError(f"{field} = {shown}: a request cannot name a file on the server; send the CSV "
+                                 f"text as scenarios.{i}.road.content", field=field)
+            if not isinstance(road["path"], str):
+                raise InputError(f"{field} = {shown}: must be a file name", field=field)
+            p = Path(base_dir) / road["path"]
+            try:
+                text = p.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(f"{field} = {shown}: cannot be read ({p}: {exc})", field=field) from None
+            road = {k: v for k, v in road.items() if k != "path"} | {"content": text}
+            sc = {**sc, "road": road}
+        out.append(sc)
+    return {**data, "scenarios": out}
+
+
+def _check_strict(data: dict, job: Job) -> None:
+    refuse_coercions(data, job.model_dump(mode="python", by_alias=True), "")
+    refuse_coercions(data["vehicle"], job.vehicle_spec().model_dump(mode="python", by_alias=True), "vehicle",
+                     units=True)
+    from damperopt.roads.profile import parse_road
+
+    for i, sc in enumerate(data["scenarios"]):
+        road = sc.get("road") if isinstance(sc, dict) else None
+        if isinstance(road, dict):
+            refuse_coercions(road, parse_road(road, f"scenarios.{i}.road").model_dump(mode="python", by_alias=True),
+                             f"scenarios.{i}.road")
+
+
 def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
     """Validate a job document.
 
@@ -363,14 +497,16 @@ def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
     data : mapping
         The job (docs/jobs.md).
     base_dir : path, optional
-        Folder a ``vehicle_file`` is resolved against; without it a job must carry
-        its vehicle inline (as over HTTP).
+        Folder a ``vehicle_file`` and a csv road's ``path`` are resolved against (the
+        files are read into the job); without it a job must carry its vehicle and
+        measured roads inline (as over HTTP).
 
     Raises
     ------
     InputError
         Naming the field by its dotted path, the value and the allowed range.
     """
+    check_document(data)
     if isinstance(data, dict) and data.get("vehicle_file") is not None:
         if base_dir is None:
             raise InputError("vehicle_file: a path is not accepted here; send the vehicle inline as 'vehicle'",
@@ -379,19 +515,25 @@ def parse_job(data: Any, base_dir: str | Path | None = None) -> Job:
         vehicle = load_vehicle(path)
         data = {k: v for k, v in data.items() if k != "vehicle_file"}
         data["vehicle"] = vehicle.model_dump(exclude_none=True)
+    if isinstance(data, dict):
+        data = _inline_roads(data, base_dir)
     _check_kinds(data)  # before the fields, so the error names its field
     job = parse(Job, data)
     job.vehicle_spec()
+    _check_strict(data, job)
     _check_semantics(job)
     return job
 
 
-def load_job(path: str | Path) -> Job:
-    """Read and validate a job file (YAML/JSON); ``vehicle_file`` is relative to the job file."""
+def load_job(path: str | Path, limits: "JobLimits | None" = None) -> Job:
+    """Read and validate a job file (YAML/JSON); ``vehicle_file`` and csv road paths are relative
+    to the job file. Its cost is checked against ``limits`` (default :class:`JobLimits`)."""
     p = Path(path)
     data = load_document(p)
     try:
-        return parse_job(data, base_dir=p.resolve().parent)
+        job = parse_job(data, base_dir=p.resolve().parent)
+        check_cost(job, limits or JobLimits())
+        return job
     except InputError as exc:
         raise InputError(f"{p}: {exc}", field=exc.field) from None
 
@@ -423,6 +565,36 @@ def _span(job: Job) -> dict[str, tuple[float, float]]:
     return {p: b for p, b in job.search.parameters.items()}
 
 
+def _active_axes(job: Job) -> tuple[int, int]:
+    """(searched axes of one parameter set, of one search problem)."""
+    s = job.search
+    n_axes = len([p for p, (lo, hi) in s.parameters.items() if hi > lo])
+    return n_axes, n_axes * (len(s.axles) if s.coupled else 1)
+
+
+def search_evaluations(job: Job) -> int:
+    """Evaluations one search of a non-grid method makes (its real count, from its options):
+
+    * ``scipy``: differential evolution's population, ``popsize`` x the active parameters
+      rounded up to a power of two (Sobol initialisation, at least 5), for ``maxiter + 1``
+      generations, plus at most ``polish_maxfev`` of the Powell polish;
+    * ``surrogate``: ``rounds`` x (``samples`` + the previous centre + the true check);
+    * ``casadi``: ``max_iter`` IPOPT iterations (each about one simulation with its gradient)
+      plus the true evaluation at the optimum.
+    """
+    o = job.search.options
+    _, d = _active_axes(job)
+    if job.search.method == "scipy":
+        pop = 2 ** math.ceil(math.log2(max(5, int(o.get("popsize", 8)) * max(1, d))))
+        return pop * (int(o.get("maxiter", 30)) + 1) + int(o.get("polish_maxfev", 200))
+    if job.search.method == "surrogate":
+        samples = int(o.get("samples", 2 ** math.ceil(math.log2(max((d + 1) * (d + 2), 8)))))
+        return int(o.get("rounds", 3)) * (samples + 2)
+    if job.search.method == "casadi":
+        return int(o.get("max_iter", 50)) + 1
+    raise InputError(f"search.method = {job.search.method!r}: not a budgeted method", field="search.method")
+
+
 def count_evaluations(job: Job) -> int:
     """Parameter sets the job simulates (each on all of its scenarios).
 
@@ -431,12 +603,12 @@ def count_evaluations(job: Job) -> int:
     scenario's optimum and the weighted optimum, the sub-grid candidates and the
     feasibility lines of the window, plus the final runs (baseline, recommendation,
     each scenario's optimum). An upper bound: repeated points are simulated once.
-    Other methods: their evaluation budget, bounded by ``max_evaluations``.
+    Other methods: :func:`search_evaluations` for the weighted objective and each
+    objective scenario, plus the same lines and final runs.
     """
     s = job.search
-    n_axes = len([p for p, (lo, hi) in s.parameters.items() if hi > lo])
+    n_axes, per_problem_axes = _active_axes(job)
     problems = 1 if s.coupled else len(s.axles)
-    per_problem_axes = n_axes * (len(s.axles) if s.coupled else 1)
     n_obj = sum(1 for sc in job.scenarios if sc.role == "objective")
     lines = (n_obj + 1) * per_problem_axes * job.window.points
     final = 2 + n_obj  # baseline, recommendation, each scenario's optimum
@@ -451,5 +623,140 @@ def count_evaluations(job: Job) -> int:
         pts = pts ** (len(s.axles) if s.coupled else 1)
         # + the weighted optimum's lines and the sub-grid candidates
         return problems * (pts + lines + per_problem_axes * job.window.points + n_obj + 1) + final
-    budget = int(s.options.get("budget", 0)) or {"scipy": 600, "surrogate": 200, "casadi": 60}[s.method]
-    return problems * ((n_obj + 1) * budget + lines) + final
+    return problems * ((n_obj + 1) * search_evaluations(job) + lines) + final
+
+
+# -- cost ------------------------------------------------------------------------------
+
+#: Largest batch of parameter sets simulated at once (optimizer.search.Evaluator.batch_size).
+BATCH_SIZE = 256
+_WHEELS = {"quarter": 1, "half": 2, "full": 4}
+_DEFAULT_STEP = 0.001
+
+
+@dataclass(frozen=True)
+class JobLimits:
+    """What a job may cost (the service's settings of the same names; the CLI uses the defaults).
+
+    Attributes
+    ----------
+    max_evaluations : int
+        Parameter sets simulated (:func:`count_evaluations`).
+    max_simulation_steps : int
+        Time steps of one run of one scenario (its duration / step).
+    max_road_samples : int
+        Samples of one generated road (length / dx).
+    max_total_steps : float
+        Evaluations x the steps of every scenario: the job's whole stepping work.
+    max_batch_bytes : int
+        Estimated memory of one batch's simulation [bytes].
+    """
+
+    max_evaluations: int = 200_000
+    max_simulation_steps: int = 10_000_000
+    max_road_samples: int = 2_000_000
+    max_total_steps: float = 5e10
+    max_batch_bytes: int = 2 * 1024 ** 3
+
+
+@dataclass(frozen=True)
+class JobCost:
+    """A job's cost: ``evaluations``, simulated seconds and time steps over all of them, and the
+    estimated memory of its largest batch [bytes]."""
+
+    evaluations: int
+    simulated_s: float
+    total_steps: float
+    batch_bytes: float
+
+
+def _road_length(road: dict | None, where: str) -> tuple[float, float, str]:
+    """(length [m], samples, the field driving them) of a scenario's road."""
+    from damperopt.roads.profile import CsvRoad, parse_road, read_csv_text
+
+    spec = parse_road(road, where)
+    if isinstance(spec, CsvRoad):
+        if spec.content is None:
+            return 0.0, 0.0, f"{where}.path"
+        r = read_csv_text(spec.content, f"{where}.content")
+        return r.length, float(r.x.size), f"{where}.content"
+    return spec.length, spec.length / spec.dx, f"{where}.length"
+
+
+def job_cost(job: Job) -> JobCost:
+    """The cost of a job (see :class:`JobCost`), from its scenarios and :func:`count_evaluations`."""
+    return _cost(job)[0]
+
+
+def _cost(job: Job) -> tuple[JobCost, list[tuple[float, float, float, str, str]]]:
+    n = count_evaluations(job)
+    runs = []  # (duration, steps, road samples, steps field, road field) per scenario
+    for i, sc in enumerate(job.scenarios):
+        where = f"scenarios.{i}"
+        road = getattr(sc, "road", None)
+        length, samples, road_field = _road_length(road, f"{where}.road") if road is not None else (0.0, 0.0, "")
+        duration = getattr(sc, "duration", None)
+        step = float(getattr(sc, "step", _DEFAULT_STEP))
+        if duration is None:
+            speed = getattr(sc, "speed", None) or 1.0
+            duration, field = length / speed, road_field
+        else:
+            field = f"{where}.duration"
+        if step < _DEFAULT_STEP and duration / step > duration / _DEFAULT_STEP:
+            field = f"{where}.step"
+        runs.append((float(duration), float(duration) / step, samples, field, road_field))
+    wheels = _WHEELS.get(job.model, 4)
+    members = min(BATCH_SIZE, n)
+    # per run: the road (x, two tracks) and the wheel inputs (height, velocity per wheel, time)
+    # for every step, plus the members' states; one scenario runs at a time
+    batch = max((24 * r[2] + 8 * r[1] * (2 * wheels + 1) + 8 * members * 4 * wheels * 3 for r in runs), default=0.0)
+    cost = JobCost(evaluations=n, simulated_s=n * sum(r[0] for r in runs), total_steps=n * sum(r[1] for r in runs),
+                   batch_bytes=float(batch))
+    return cost, runs
+
+
+def _evaluation_field(job: Job) -> str:
+    s = job.search
+    if s.method == "grid":
+        active = {p: n for p, n in s.grid.items() if s.parameters[p][1] > s.parameters[p][0]}
+        return f"search.grid.{max(active, key=active.get)}" if active else "search.grid"
+    given = [k for k in METHOD_OPTIONS[s.method] if k in s.options and k != "seed"]
+    return f"search.options.{given[0]}" if given else "search.method"
+
+
+def check_cost(job: Job, limits: JobLimits = JobLimits()) -> JobCost:
+    """The job's cost, checked against ``limits``.
+
+    Raises
+    ------
+    InputError
+        Over a limit: the message and ``field`` name what drives the cost and the limit.
+    """
+    cost, runs = _cost(job)
+    for duration, steps, samples, field, road_field in runs:
+        if samples > limits.max_road_samples:
+            raise InputError(f"{road_field}: the road has {samples:.3g} samples; this server allows at most "
+                             f"{limits.max_road_samples} (max_road_samples): shorten the road or widen dx",
+                             field=road_field)
+        if steps > limits.max_simulation_steps:
+            raise InputError(f"{field}: {duration:.6g} s simulated in {steps:.3g} time steps; this server allows "
+                             f"at most {limits.max_simulation_steps} steps per simulation (max_simulation_steps): "
+                             "shorten the duration or the road, or take a larger step", field=field)
+    if cost.evaluations > limits.max_evaluations:
+        field = _evaluation_field(job)
+        raise InputError(f"{field}: the job needs {cost.evaluations} model evaluations; this server allows at most "
+                         f"{limits.max_evaluations} (max_evaluations): use a coarser grid, a smaller population "
+                         "or fewer iterations, or fewer scenarios", field=field)
+    if cost.batch_bytes > limits.max_batch_bytes:
+        field = max(runs, key=lambda r: r[1])[3]
+        raise InputError(f"{field}: a batch of simulations needs about {cost.batch_bytes / 2**30:.3g} GiB; this "
+                         f"server allows at most {limits.max_batch_bytes / 2**30:.3g} GiB (max_batch_bytes)",
+                         field=field)
+    if cost.total_steps > limits.max_total_steps:
+        longest = max(runs, key=lambda r: r[1])
+        field = longest[3] if longest[1] >= 1e6 else _evaluation_field(job)
+        raise InputError(f"{field}: the job steps {cost.evaluations} evaluations x {sum(r[1] for r in runs):.3g} "
+                         f"time steps = {cost.total_steps:.3g}; this server allows at most "
+                         f"{limits.max_total_steps:.3g} (max_total_steps): fewer evaluations or shorter "
+                         "simulations", field=field)
+    return cost

@@ -146,6 +146,13 @@ class Evaluator:
             F = F / self.scales
         return F @ self.weights / self.weights.sum()
 
+    def excess(self, X) -> np.ndarray:
+        """The signed excess of every limit (:attr:`limits`) at rows of X (simulating new rows), (n, n_limits)."""
+        X = np.atleast_2d(np.asarray(X, float))
+        self(X)
+        idx = [self._index[self._key(x)] for x in X]
+        return np.array([self.E[i] for i in idx]).reshape(len(idx), len(self.limits))
+
     def excess_history(self) -> np.ndarray:
         """The signed excess of every limit (:attr:`limits`) at every evaluated point, (n, n_limits)."""
         if not self.E:

@@ -4,10 +4,11 @@ The URE05e study's method [1]_, made exact (docs/jobs.md):
 
 1. every objective scenario s has its own constrained optimum p*_s;
 2. the window of each searched parameter is the envelope [min_s p*_s, max_s p*_s];
-3. the window is shrunk where a constraint scenario makes part of it infeasible:
-   along each parameter, with the others at the anchor (the weighted optimum,
-   clipped into the envelope), the window keeps the contiguous feasible run of a
-   fine grid that contains the anchor;
+3. the window is shrunk where a constraint makes part of it infeasible: along each
+   parameter, with the others at the anchor (the weighted optimum, clipped into the
+   envelope), the window keeps the contiguous feasible run of a fine grid that
+   contains the anchor, each cut edge moved from the last feasible grid point onto
+   the limit's boundary (optimizer.pipeline.boundary);
 4. the low- and high-speed coefficient ranges come from the window's corners:
    rebound = c (1 + e_d), compression = c (1 - e_d); both are bilinear in (c, e_d), so
    their extremes over the box are at its corners. Damping ratios divide by the
@@ -89,6 +90,7 @@ def shrink_to_feasible(
     anchor: Mapping[str, float],
     feasible: Callable[[Sequence[Mapping[str, float]]], Sequence[tuple[bool, str | None]]],
     points: int = 41,
+    edge: Callable[[Mapping[str, float], Mapping[str, float], str], float] | None = None,
 ) -> AxleWindow:
     """Shrink a window to the feasible run around the anchor, parameter by parameter.
 
@@ -104,14 +106,18 @@ def shrink_to_feasible(
         batch of ``points`` candidates.
     points : int
         Grid points per parameter across its window.
+    edge : callable, optional
+        ``edge(feasible_candidate, infeasible_candidate, parameter) -> value``: where,
+        between the last feasible grid point and the next, the limit's boundary lies
+        (a feasible value); without it the edge is the last feasible grid point.
 
     Returns
     -------
     AxleWindow
         Each interval is the contiguous feasible stretch of the grid containing the
-        anchor; where a bound moved, ``bound_by`` names the constraint that moved it.
-        If the anchor itself is infeasible the parameter's interval collapses to it and
-        ``bound_by`` names the violated constraint.
+        anchor (each cut edge moved onto the boundary by ``edge``); where a bound moved,
+        ``bound_by`` names the constraint that moved it. If the anchor itself is infeasible the parameter's interval collapses to
+        it and ``bound_by`` names the violated constraint.
     """
     base = {p: float(np.clip(anchor.get(p, (lo + hi) / 2), lo, hi)) for p, (lo, hi) in window.params.items()}
     params = dict(window.params)
@@ -134,11 +140,16 @@ def shrink_to_feasible(
         i_hi = i0
         while i_hi < grid.size - 1 and ok[i_hi + 1]:
             i_hi += 1
+        a, b = float(grid[i_lo]), float(grid[i_hi])
         if i_lo > 0:
             bound_by[p][0] = res[i_lo - 1][1] or "constraint"
+            if edge is not None:
+                a = float(edge(cands[i_lo], cands[i_lo - 1], p))
         if i_hi < grid.size - 1:
             bound_by[p][1] = res[i_hi + 1][1] or "constraint"
-        params[p] = (float(grid[i_lo]), float(grid[i_hi]))
+            if edge is not None:
+                b = float(edge(cands[i_hi], cands[i_hi + 1], p))
+        params[p] = (a, b)
     return AxleWindow(params, bound_by)
 
 
