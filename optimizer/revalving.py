@@ -20,17 +20,14 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from damperopt.models.dampers import DamperSpec, damper_force, parse_damper
-from damperopt.models.damping import (AT_DAMPER, CONVENTIONS, PHYSICAL, critical_damping,
-                                      critical_damping_physical)
+from damperopt.models.dampers import DamperSpec, damper_force
 from damperopt.optimizer.windows import Interval, box_corners
 from damperopt.errors import InputError
 
-__all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "revalving_from_dict", "CSV_COLUMNS",
-           "revalving_header", "SheetAxle", "RevalvingSheet", "revalving_sheet", "SHEET_COLUMNS", "POINT_NOTE"]
+__all__ = ["DEFAULT_VELOCITIES", "AxleRevalving", "RevalvingSpec", "axle_revalving", "revalving_from_dict", "CSV_COLUMNS"]
 
-DEFAULT_VELOCITIES = (0.0125, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
-"""Dyno velocities [m/s] of docs/jobs.md (to 0.5 m/s: a supplier's dyno programme)."""
+DEFAULT_VELOCITIES = (0.0125, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3)
+"""Dyno velocities [m/s] of docs/jobs.md."""
 
 CSV_COLUMNS = ("axle", "velocity_m_s", "compression_min_N", "compression_max_N", "rebound_min_N",
                "rebound_max_N", "current_compression_N", "current_rebound_N")

@@ -1,11 +1,8 @@
 """Damper plots: force–velocity curves with constant-damping-ratio lines, and dyno fits.
 
 Compression is positive on both axes (docs/vehicle-file.md). Lines of constant damping
-ratio are ``F = zeta * C_crit * v`` for the corner's physical critical damping as a
-coefficient at the damper, ``C_crit = 2 MR sqrt(k m_s)``
-(:func:`models.damping.critical_damping_physical`): the ``zeta = 1`` line is critical
-damping of the sprung mass on its suspension. The URE05e study's at-the-damper ratio
-(``2 sqrt(k m_s)``) is not drawn.
+ratio are ``F = zeta * C_crit * v`` for the corner's ``C_crit`` (damper form,
+:func:`models.damping.critical_damping`).
 """
 
 from __future__ import annotations
@@ -47,7 +44,7 @@ def draw_force_velocity(ax, curves: Mapping[str, DamperSpec], critical_damping: 
     if critical_damping is not None:
         for z in zetas:
             ax.plot(v * 1e3, z * critical_damping * v, ls="--", lw=0.9, color="0.5")
-            ax.annotate(f"ζ = {z:g} (physical)", (v_max * 1e3, z * critical_damping * v_max), fontsize=8, color="0.35",
+            ax.annotate(f"ζ = {z:g}", (v_max * 1e3, z * critical_damping * v_max), fontsize=8, color="0.35",
                         ha="right", va="bottom")
     ax.axhline(0, color="k", lw=0.5)
     ax.axvline(0, color="k", lw=0.5)
@@ -69,9 +66,7 @@ def plot_force_velocity(curves: Mapping[str, DamperSpec], path: str | Path | Non
     path : path, optional
         PNG to write; the figure is returned either way.
     critical_damping : float, optional
-        The corner's physical critical damping at the damper, ``2 MR sqrt(k m_s)``
-        [N s/m] (:func:`models.damping.critical_damping_physical`); draws
-        ``F = zeta C_crit v``.
+        Corner ``C_crit`` at the damper [N s/m]; draws ``F = zeta C_crit v``.
     v_max : float
         Velocity range ``[-v_max, v_max]`` [m/s].
     zetas : sequence of float
