@@ -56,9 +56,18 @@ def test_road_and_compare_upload(client, log_text):
     ({"log": "Damper FL [mm]\n1\n2\n"}, "time: the log <upload> has no time channel"),
     ({"log": "x", "bogus": 1}, "bogus: unknown key"),
     ({"log": "Time [s],Damper FL [mm]\n0,1\n0.01,2\n", "vehicle": VEHICLE,
-      "road": {"kind": "csv", "path": "/etc/passwd"}}, "road.kind = 'csv': a request cannot name a file"),
+      "road": {"kind": "csv", "path": "/etc/passwd"}}, "road.path: a request cannot name a file on the server"),
 ])
 def test_bad_upload_is_422(client, body, message):
     route = "/v1/logs/compare" if "road" in body else "/v1/logs/show"
     r = client.post(route, json=body)
     assert r.status_code == 422 and message in r.json()["detail"], r.text
+
+
+def test_compare_with_a_csv_road_sent_as_content(client, log_text):
+    rows = "\n".join(f"{0.2 * k:.1f},0,0" for k in range(3501))  # 700 m of flat road at dx = 0.2 m
+    road = {"kind": "csv", "content": "x_m,z_left_m,z_right_m\n" + rows + "\n"}
+    r = client.post("/v1/logs/compare", json={"log": log_text, "vehicle": VEHICLE, "road": road})
+    assert r.status_code == 200, r.text
+    fl = r.json()["corners"]["FL"]
+    assert fl["model"]["velocity_rms_m_s"] < 1e-6 and fl["ks_statistic"] > 0.4  # a flat road: the model rests

@@ -3,7 +3,7 @@
 The log travels in the request as its file content (the ``log`` field: the CSV text of a
 MoTeC, AiM or plain CSV export), never as a path on the server. Each route parses the
 body, makes one call into :mod:`damperopt.models.logs.report` and answers its JSON; bad
-input is a 422 naming the channel or field. Plain ``def`` routes: they run in the thread
+input is a 422 naming the channel or field; a ``csv`` road comes as its ``content``. Plain ``def`` routes: they run in the thread
 pool, never on the event loop; the body limit (1 MiB by default) bounds the work.
 """
 
@@ -81,15 +81,15 @@ MAX_ROAD_POINTS = 2_000_000
 
 
 def _check_road(road: dict | None) -> None:
-    """A road in a request: never a server file (``kind: csv``), and of bounded size."""
+    """A road in a request: never a server file (a ``csv`` road's ``path``), and of bounded size."""
     from damperopt.errors import InputError
 
     if road is None:
         return
     spec = road["road"] if isinstance(road.get("road"), dict) else road
-    if spec.get("kind") == "csv":
-        raise InputError("road.kind = 'csv': a request cannot name a file on the server; send an iso8608, psd or "
-                         "flat road", field="road.kind")
+    if spec.get("kind") == "csv" and spec.get("path") is not None:
+        raise InputError("road.path: a request cannot name a file on the server; send the profile's CSV text as "
+                         "road.content, or an iso8608, psd or flat road", field="road.path")
     length, dx = spec.get("length", 1000.0), spec.get("dx", 0.05)
     if isinstance(length, (int, float)) and isinstance(dx, (int, float)) and dx > 0 and length / dx > MAX_ROAD_POINTS:
         raise InputError(f"road.length = {length!r}: with dx = {dx!r} that is {length / dx:.3g} samples; must be at "
