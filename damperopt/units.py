@@ -23,7 +23,8 @@ if TYPE_CHECKING:  # imported lazily at run time (building a registry costs ~0.5
     import pint
     from pydantic import BeforeValidator
 
-__all__ = ["SI_UNITS", "registry", "to_si", "unit_factor", "split_header", "quantity"]
+__all__ = ["SI_UNITS", "registry", "to_si", "unit_factor", "split_header", "quantity", "UNIT_SYSTEMS",
+           "OutputUnits", "output_units"]
 
 #: The SI unit of each kind of quantity damperopt reads, in pint's notation.
 SI_UNITS: dict[str, str] = {
@@ -169,3 +170,41 @@ def quantity(kind: str) -> BeforeValidator:
         return value
 
     return BeforeValidator(_convert)
+
+
+#: Exact definitions [SI per unit]: the international inch and pound (1959) and standard gravity.
+_INCH = 0.0254
+_LBF = 0.45359237 * 9.80665
+
+#: Output unit systems (``--units``): kind -> (label, SI per unit). A value in SI divided by
+#: the factor is the value in the label's unit (tested against pint).
+UNIT_SYSTEMS: dict[str, dict[str, tuple[str, float]]] = {
+    "si": {"force": ("N", 1.0), "velocity": ("m/s", 1.0), "damping": ("N s/m", 1.0),
+           "stiffness": ("N/m", 1.0), "length": ("m", 1.0), "mass": ("kg", 1.0)},
+    "metric-mm": {"force": ("N", 1.0), "velocity": ("mm/s", 1e-3), "damping": ("N s/mm", 1e3),
+                  "stiffness": ("N/mm", 1e3), "length": ("mm", 1e-3), "mass": ("kg", 1.0)},
+    "imperial": {"force": ("lbf", _LBF), "velocity": ("in/s", _INCH), "damping": ("lbf s/in", _LBF / _INCH),
+                 "stiffness": ("lbf/in", _LBF / _INCH), "length": ("in", _INCH), "mass": ("lb", 0.45359237)},
+}
+
+
+class OutputUnits:
+    """One output unit system: ``label(kind)`` and ``value(si, kind)``."""
+
+    def __init__(self, system: str):
+        if system not in UNIT_SYSTEMS:
+            raise InputError(f"--units = {system!r}: must be one of {', '.join(UNIT_SYSTEMS)}", field="units")
+        self.system = system
+        self._table = UNIT_SYSTEMS[system]
+
+    def label(self, kind: str) -> str:
+        return self._table[kind][0]
+
+    def value(self, si: Any, kind: str) -> Any:
+        """The SI number (or array) in this system's unit of ``kind``."""
+        return si / self._table[kind][1]
+
+
+def output_units(system: str = "si") -> OutputUnits:
+    """The output unit system named by ``--units`` (``si``, ``metric-mm``, ``imperial``)."""
+    return OutputUnits(system)

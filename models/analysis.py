@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from damperopt.models.damping import CONVENTIONS, PHYSICAL
 from damperopt.models.linear import modes
 from damperopt.models.ride import G_ACC, state_space
 from damperopt.errors import InputError
@@ -33,12 +34,15 @@ def _corner_info(vehicle, axle: str) -> dict:
     return {
         "eighth": e,
         "critical_damping": {
-            "spec_convention_at_damper_n_s_m": e.critical_damping_spec,
+            # physical: zeta = 1 of the sprung mass on its suspension (the eigenvalues' ratio)
             "physical_at_damper_n_s_m": e.critical_damping_damper,
-            "at_wheel_n_s_m": e.critical_damping_wheel,
+            "physical_at_wheel_n_s_m": e.critical_damping_wheel,
             "reference_damping_at_damper_n_s_m": c0,
-            "damping_ratio_spec_convention": e.damping_ratio_spec,
             "damping_ratio_physical": e.damping_ratio,
+            # the URE05e study's at-the-damper convention, 2 sqrt(k m_s) with k at the damper
+            "ure05e_at_damper_n_s_m": e.critical_damping_spec,
+            "damping_ratio_ure05e_at_damper": e.damping_ratio_spec,
+            "convention": CONVENTIONS[PHYSICAL],
         },
         "static_deflection_m": {
             "wheel": e.static_deflection_wheel * (1.0 - gas / (ms * G_ACC * ax.motion_ratio)),
@@ -62,7 +66,10 @@ def analyse_vehicle(vehicle, model: str = "quarter", corner: str = "front") -> d
     dict
         ``model``, ``corner``, ``modes`` (sorted by natural frequency, each with
         ``name``, ``eigenvalue`` [re, im], ``natural_frequency_hz``,
-        ``damping_ratio``, ``shape``), ``critical_damping`` and
+        ``damping_ratio``, ``shape``), ``critical_damping`` (physical first:
+        ``physical_at_damper_n_s_m``, ``physical_at_wheel_n_s_m``,
+        ``damping_ratio_physical``; then the URE05e study's at-the-damper
+        ``ure05e_at_damper_n_s_m`` and ``damping_ratio_ure05e_at_damper``) and
         ``static_deflection_m`` per corner, and ``state_matrix``.
     """
     from damperopt.models.eighth_car import eighth_car_state_space

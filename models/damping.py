@@ -1,17 +1,20 @@
 """Corner damping: critical damping, damping ratios, natural frequencies, Nowlan's method.
 
 Two conventions for the damping ratio of a corner are in use, and this module gives
-both, by name:
+both, by name (:data:`CONVENTIONS`):
 
-* **damper form** (the project convention, spec/vehicle.md, after the URE05e study
-  [1]_): ``C_crit = 2 sqrt(k m_s)`` with the spring rate ``k`` *at the damper* and the
-  corner sprung mass ``m_s``; ``zeta = c / C_crit`` with ``c`` at the damper.
-  URE05e: ``2 sqrt(61000 * 69.95) = 4131 N s/m``.
-* **wheel form** (Nowlan [2]_, the physical ratio of the sprung mass on its
-  suspension): wheel rate ``k_w = k / MR^2``, wheel damping ``c_w = c / MR^2``,
-  ``zeta_w = c_w / (2 sqrt(k_w m_s)) = zeta / MR``. The two agree when MR = 1; with
-  the URE05e's MR = 2 the damper form is twice the wheel form, so state which one a
-  target ratio is in.
+* **physical** (the default everywhere a ratio is reported; Nowlan's wheel form [2]_,
+  the damping ratio of the sprung mass on its suspension): wheel rate
+  ``k_w = k / MR^2``, wheel damping ``c_w = c / MR^2``,
+  ``zeta = c_w / (2 sqrt(k_w m_s))``. As a coefficient at the damper, critical damping
+  is ``C_crit = MR^2 * 2 sqrt(k_w m_s) = 2 MR sqrt(k m_s)``
+  (:func:`critical_damping_physical`); URE05e (MR = 2): 8263 N s/m. It is the ratio
+  the eigenvalues of the linear eighth car give (tested).
+* **at the damper** (the URE05e study's convention [1]_, ``at_damper``):
+  ``C_crit = 2 sqrt(k m_s)`` with the spring rate ``k`` at the damper,
+  ``zeta = c / C_crit`` with ``c`` at the damper; URE05e: ``2 sqrt(61000 * 69.95) =
+  4131 N s/m``. It equals the physical ratio times MR, so with the URE05e's MR = 2 it
+  reads twice the physical ratio: always labelled as the study's convention.
 
 References
 ----------
@@ -32,14 +35,61 @@ from damperopt.models.dampers import DamperSpec, DualRateDamper, TableDamper, da
 from damperopt.errors import InputError, require
 
 __all__ = [
+    "CONVENTIONS", "PHYSICAL", "AT_DAMPER", "critical_damping_physical", "damping_ratio_physical",
     "critical_damping", "critical_damping_wheel", "damping_ratio", "damping_ratio_wheel",
     "wheel_rate", "ride_rate", "natural_frequency", "body_frequency", "wheel_hop_frequency",
     "CornerDamping", "corner_damping", "nowlan_dual_rate",
 ]
 
 
+PHYSICAL = "physical"
+AT_DAMPER = "at_damper"
+
+#: How each damping-ratio convention is stated on every output that reports a ratio.
+CONVENTIONS = {
+    PHYSICAL: "physical (wheel) damping ratio: zeta = c_wheel / (2 sqrt(k_wheel m_s)), c_wheel = c / MR^2, "
+              "k_wheel = k / MR^2; C_crit at the damper = 2 MR sqrt(k m_s)",
+    AT_DAMPER: "URE05e study's at-the-damper ratio: zeta = c / (2 sqrt(k m_s)) with c and k at the damper "
+               "(= physical ratio x MR)",
+}
+
+
+def critical_damping_physical(spring_rate, sprung_mass, motion_ratio):
+    """Physical critical damping of a corner as a coefficient at the damper [N s/m].
+
+    Parameters
+    ----------
+    spring_rate : array_like
+        Spring rate at the damper [N/m].
+    sprung_mass : array_like
+        Corner sprung mass [kg].
+    motion_ratio : array_like
+        Wheel travel / damper travel [-].
+
+    Notes
+    -----
+    The damper coefficient ``c`` acts at the wheel as ``c / MR^2``; critical at the wheel
+    is ``2 sqrt(k_w m_s)`` with ``k_w = k / MR^2``, so at the damper
+
+    .. math:: C_{crit} = MR^2 \cdot 2\sqrt{\frac{k}{MR^2} m_s} = 2\,MR\sqrt{k m_s}
+
+    URE05e front (61000 N/m, 69.95 kg, MR 2): 8263 N s/m.
+    """
+    mr = np.asarray(motion_ratio, float)
+    return mr ** 2 * critical_damping_wheel(spring_rate, sprung_mass, mr)
+
+
+def damping_ratio_physical(coefficient, spring_rate, sprung_mass, motion_ratio):
+    """Physical (wheel) damping ratio [-] of a damper coefficient [N s/m] at the damper:
+    ``c / critical_damping_physical`` (= :func:`damping_ratio_wheel`)."""
+    return np.asarray(coefficient, float) / critical_damping_physical(spring_rate, sprung_mass, motion_ratio)
+
+
 def critical_damping(spring_rate, sprung_mass):
-    """Critical damping of a corner at the damper, project (URE05e) convention [N s/m].
+    """Critical damping of a corner at the damper in the URE05e study's convention [N s/m].
+
+    Not the physical critical damping unless MR = 1 (that is
+    :func:`critical_damping_physical`).
 
     Parameters
     ----------
@@ -70,7 +120,8 @@ def critical_damping_wheel(spring_rate, sprung_mass, motion_ratio):
 
 
 def damping_ratio(coefficient, spring_rate, sprung_mass):
-    """Damping ratio in the damper form [-]: ``c / (2 sqrt(k m_s))``, all at the damper."""
+    """Damping ratio in the URE05e at-the-damper form [-]: ``c / (2 sqrt(k m_s))``, all at the damper
+    (the physical ratio times MR)."""
     return np.asarray(coefficient, float) / critical_damping(spring_rate, sprung_mass)
 
 
@@ -147,17 +198,19 @@ class CornerDamping:
     Attributes
     ----------
     critical_damping : float
-        ``2 sqrt(k m_s)`` at the damper [N s/m] (damper form).
+        ``2 sqrt(k m_s)`` at the damper [N s/m] (URE05e at-the-damper form).
     critical_damping_wheel : float
         ``2 sqrt(k_w m_s)`` at the wheel [N s/m].
+    critical_damping_physical : float
+        ``2 MR sqrt(k m_s)``: physical critical damping as a coefficient at the damper [N s/m].
     coefficients : dict
         ``low_speed_compression``, ``low_speed_rebound``, ``high_speed_compression``,
         ``high_speed_rebound`` [N s/m] (for a table: mean slopes below and above
         ``knee``).
     zeta : dict
-        The same keys, damper form [-].
+        The same keys, URE05e at-the-damper form [-].
     zeta_wheel : dict
-        The same keys, wheel form [-].
+        The same keys, physical (wheel) form [-].
     body_frequency_hz, wheel_hop_frequency_hz : float or None
         [Hz]; None when the tyre or unsprung mass is unknown.
     """
@@ -170,6 +223,10 @@ class CornerDamping:
     zeta_wheel: dict
     body_frequency_hz: float | None = None
     wheel_hop_frequency_hz: float | None = None
+
+    @property
+    def critical_damping_physical(self) -> float:
+        return self.critical_damping_wheel * self.motion_ratio ** 2
 
 
 def _coefficients(damper: DamperSpec, knee: float, v_high: float) -> dict:

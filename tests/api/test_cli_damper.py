@@ -18,10 +18,14 @@ def test_show_json(capsys):
     assert main(["damper", "show", str(VEHICLE), "--axle", "front", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     front = out["axles"]["front"]
-    # URE05e C_crit 4131 N s/m (S. van Rijk, URE05e damper study, TU Eindhoven 2010, eq. 2.6), rounded there
-    assert front["critical_damping_n_s_m"] == pytest.approx(4131, abs=0.5)
+    # URE05e C_crit 4131 N s/m in the study's at-the-damper convention (S. van Rijk, URE05e damper
+    # study, TU Eindhoven 2010, eq. 2.6), rounded there; the physical one is MR = 2 times it
+    assert front["critical_damping_ure05e_at_damper_n_s_m"] == pytest.approx(4131, abs=0.5)
+    assert front["critical_damping_n_s_m"] == pytest.approx(2 * 4131, abs=1)
     assert front["zeta"]["low_speed_rebound"] == pytest.approx(3900 / front["critical_damping_n_s_m"])
-    assert front["zeta"]["high_speed_compression"] == pytest.approx(0.363, abs=1e-3)
+    assert front["zeta_ure05e_at_damper"]["high_speed_compression"] == pytest.approx(0.363, abs=1e-3)
+    assert front["zeta"]["high_speed_compression"] == pytest.approx(0.363 / 2, abs=1e-3)
+    assert front["damping_ratio_convention"].startswith("physical")
     v = [p["velocity_m_s"] for p in front["points"]]
     assert min(v) == -0.3 and max(v) == 0.3 and 0.05 in v
 
@@ -29,7 +33,18 @@ def test_show_json(capsys):
 def test_show_text_with_override(capsys):
     assert main(["damper", "show", str(VEHICLE), "--set", "rear.damper.e_d=0.6"]) == 0
     text = capsys.readouterr().out
-    assert "[front]" in text and "[rear]" in text and "C_crit = 4131 N s/m" in text
+    assert "[front]" in text and "[rear]" in text and "C_crit = 8263 N s/m" in text
+    assert "URE05e at-the-damper convention 4131" in text
+
+
+def test_show_units_imperial_and_metric_mm(capsys):
+    """--units converts the printed table: 8263 N s/m = 47.18 lbf s/in = 8.263 N s/mm."""
+    assert main(["damper", "show", str(VEHICLE), "--axle", "front", "--units", "imperial"]) == 0
+    text = capsys.readouterr().out
+    assert "C_crit = 47.18 lbf s/in" in text and "velocity [in/s]" in text and "force [lbf]" in text
+    assert main(["damper", "show", str(VEHICLE), "--axle", "front", "--units", "metric-mm"]) == 0
+    text = capsys.readouterr().out
+    assert "C_crit = 8.263 N s/mm" in text and "velocity [mm/s]" in text
 
 
 def test_fit_writes_yaml_and_plot(tmp_path, capsys):
@@ -57,7 +72,7 @@ def test_force_velocity_plot(tmp_path):
 
     p = tmp_path / "fv.png"
     plot_force_velocity({"old": DualRateDamper(c=11000, e_d=0.27, knee=0.05, c_high=3000),
-                         "new": DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)}, p, critical_damping=4131)
+                         "new": DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)}, p, critical_damping=8263)
     assert p.stat().st_size > 1000
 
 

@@ -9,6 +9,9 @@ from damperopt.models.damping import (
     damping_ratio_wheel, natural_frequency, nowlan_dual_rate, ride_rate, wheel_hop_frequency, wheel_rate,
 )
 from damperopt.errors import InputError
+from damperopt.models.damping import critical_damping_physical, damping_ratio_physical
+from damperopt.models.eighth_car import eighth_car, eighth_car_state_space
+from damperopt.models.linear import modes
 
 
 def test_ure05e_critical_damping():
@@ -83,3 +86,34 @@ def test_nowlan_inverse_reproduces_worked_example():
 def test_nowlan_inverse_rejects_bad_asymmetry():
     with pytest.raises(InputError, match="e_d = 1.0: must be between -1 and 1"):
         nowlan_dual_rate(0.7, 0.3, 0.05, 1.0, 61000, 69.95)
+
+
+@pytest.mark.parametrize("mr", [1.0, 1.5, 2.0, 0.8])
+@pytest.mark.parametrize("c", [1500.0, 4000.0, 7000.0])
+def test_physical_ratio_is_the_eigenvalue_ratio(mr, c):
+    """The physical ratio of a damper coefficient equals -Re(lambda)/|lambda| of the linear
+    eighth car (independent reference: numpy's eigenvalues of the state matrix built from the
+    wheel rate and wheel damping), for every MR; the at-the-damper (URE05e) ratio is MR times it."""
+    k, m = 61000.0, 69.95
+    zeta = float(damping_ratio_physical(c, k, m, mr))
+    lin = eighth_car_state_space(eighth_car(m, k, mr, c))
+    if zeta < 1:
+        (bounce,) = modes(lin)
+        assert bounce.damping_ratio == pytest.approx(zeta, rel=1e-9)
+    else:  # overdamped: two real roots whose product is w_n^2 and sum -2 zeta w_n
+        lam = np.linalg.eigvals(lin.A)
+        assert np.abs(lam.imag).max() == 0
+        assert -lam.sum().real / (2 * np.sqrt(np.prod(lam).real)) == pytest.approx(zeta, rel=1e-9)
+    assert damping_ratio(c, k, m) == pytest.approx(zeta * mr, rel=1e-12)
+
+
+def test_critical_damping_physical_is_the_double_root():
+    """c = C_crit,physical at the damper = 2 MR sqrt(k m_s) gives the double real root -w_n (zeta = 1):
+    URE05e front 2 * 2 * sqrt(61000 * 69.95) = 8263 N s/m."""
+    k, m, mr = 61000.0, 69.95, 2.0
+    cc = float(critical_damping_physical(k, m, mr))
+    assert cc == pytest.approx(2 * mr * np.sqrt(k * m), rel=1e-12) and cc == pytest.approx(8263, abs=1)
+    lam = np.linalg.eigvals(eighth_car_state_space(eighth_car(m, k, mr, cc)).A)
+    wn = np.sqrt(k / mr ** 2 / m)
+    np.testing.assert_allclose(lam.real, [-wn, -wn], rtol=1e-6)
+    assert np.abs(lam.imag).max() < 1e-6 * wn

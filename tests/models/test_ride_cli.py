@@ -40,7 +40,8 @@ def test_analyse_json(files, capsys, model, names):
     for m in out["modes"]:
         assert set(m) >= {"name", "eigenvalue", "natural_frequency_hz", "damping_ratio", "shape"}
     # spec/vehicle.md: C_crit = 2 sqrt(61000 * 69.95) = 4131 N s/m
-    assert out["critical_damping"]["front"]["spec_convention_at_damper_n_s_m"] == pytest.approx(4131, abs=1)
+    assert out["critical_damping"]["front"]["ure05e_at_damper_n_s_m"] == pytest.approx(4131, abs=1)
+    assert out["critical_damping"]["front"]["physical_at_damper_n_s_m"] == pytest.approx(2 * 4131, abs=2)
 
 
 def test_simulate_json_set_and_out(files, capsys):

@@ -29,14 +29,17 @@ def run(args: argparse.Namespace) -> int:
         print(dumps(out))
         return 0
     print(f"{args.model} car" + (f", {out['corner']} corner" if "corner" in out else ""))
+    print("zeta: physical damping ratios (from the eigenvalues)")
     print(f"{'mode':<18}{'f_n [Hz]':>10}{'zeta [-]':>10}{'eigenvalue [1/s]':>28}")
     for m in out["modes"]:
         re, im = m["eigenvalue"]
         print(f"{m['name']:<18}{m['natural_frequency_hz']:>10.3f}{m['damping_ratio']:>10.3f}{re:>14.3f}{im:+13.3f}i")
     for c, cd in out["critical_damping"].items():
         sd = out["static_deflection_m"][c]
-        print(f"{c}: C_crit 2*sqrt(k*m) = {cd['spec_convention_at_damper_n_s_m']:.0f} N s/m at the damper "
-              f"(physical, zeta_wheel = 1: {cd['physical_at_damper_n_s_m']:.0f}); reference c = "
-              f"{cd['reference_damping_at_damper_n_s_m']:.0f} N s/m; static deflection {sd['wheel'] * 1e3:.1f} mm "
+        print(f"{c}: critical damping (physical, zeta = 1) {cd['physical_at_damper_n_s_m']:.0f} N s/m at the damper "
+              f"= {cd['physical_at_wheel_n_s_m']:.0f} N s/m at the wheel; reference c = "
+              f"{cd['reference_damping_at_damper_n_s_m']:.0f} N s/m: zeta {cd['damping_ratio_physical']:.3f} physical "
+              f"(URE05e at-the-damper convention 2 sqrt(k m_s) = {cd['ure05e_at_damper_n_s_m']:.0f} N s/m: "
+              f"{cd['damping_ratio_ure05e_at_damper']:.3f}); static deflection {sd['wheel'] * 1e3:.1f} mm "
               f"at the wheel, {sd['damper'] * 1e3:.1f} mm at the damper")
     return 0

@@ -17,14 +17,19 @@ def add_parser(sub) -> None:
     dsub = p.add_subparsers(dest="damper_command", metavar="ACTION", required=True)
     show = dsub.add_parser("show", help="force and damping ratio at standard velocities, C_crit, zeta",
                            description="Force and damping ratio at standard damper velocities, the corner's "
-                                       "C_crit = 2 sqrt(k m_s) at the damper and zeta at low/high speed in both "
-                                       "directions (damper form; the wheel form is zeta / MR).")
+                                       "critical damping and zeta at low/high speed in both directions. zeta is "
+                                       "the physical (wheel) ratio: c_wheel / (2 sqrt(k_wheel m_s)), c_wheel = "
+                                       "c / MR^2, k_wheel = k / MR^2 (C_crit at the damper = 2 MR sqrt(k m_s)); "
+                                       "the URE05e study's at-the-damper ratio c / (2 sqrt(k m_s)) = zeta * MR is "
+                                       "given beside it, labelled.")
     show.add_argument("vehicle", metavar="VEHICLE.yaml")
     show.add_argument("--axle", choices=("front", "rear"), action="append",
                       help="axle to show (repeatable; default: every axle present)")
     show.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                       help="override a vehicle value (front.damper.c=3000)")
-    show.add_argument("--json", action="store_true", help="print one JSON object")
+    show.add_argument("--units", choices=("si", "metric-mm", "imperial"), default="si",
+                      help="units of the printed table (default si; --json is always SI)")
+    show.add_argument("--json", action="store_true", help="print one JSON object (SI)")
     show.set_defaults(func=run_show)
     fit = dsub.add_parser("fit", help="fit a damper law to dyno data; prints parameters and RMS residual",
                           description="Fit a damper law to a dyno CSV (velocity_m_s,force_N peak points or "
@@ -44,7 +49,7 @@ def show_axle(vehicle, axle: str) -> dict:
     import numpy as np
 
     from damperopt.models.dampers import damper_force
-    from damperopt.models.damping import corner_damping
+    from damperopt.models.damping import CONVENTIONS, PHYSICAL, corner_damping
     from damperopt.models.vehicle import corner_sprung_mass
 
     a = getattr(vehicle, axle)
@@ -61,14 +66,17 @@ def show_axle(vehicle, axle: str) -> dict:
         "damper": a.damper.model_dump(),
         "corner_sprung_mass_kg": ms,
         "motion_ratio": a.motion_ratio,
-        "critical_damping_n_s_m": s.critical_damping,
+        "damping_ratio_convention": CONVENTIONS[PHYSICAL],
+        "critical_damping_n_s_m": s.critical_damping_physical,
         "critical_damping_wheel_n_s_m": s.critical_damping_wheel,
+        "critical_damping_ure05e_at_damper_n_s_m": s.critical_damping,
         "coefficients_n_s_m": s.coefficients,
-        "zeta": s.zeta,
-        "zeta_wheel": s.zeta_wheel,
+        "zeta": s.zeta_wheel,
+        "zeta_ure05e_at_damper": s.zeta,
         "body_frequency_hz": s.body_frequency_hz,
         "wheel_hop_frequency_hz": s.wheel_hop_frequency_hz,
-        "points": [{"velocity_m_s": float(vi), "force_n": float(fi), "secant_zeta": float(ci / s.critical_damping)}
+        "points": [{"velocity_m_s": float(vi), "force_n": float(fi),
+                    "secant_zeta": float(ci / s.critical_damping_physical)}
                    for vi, fi, ci in zip(v, f, secant)],
     }
 
@@ -89,23 +97,32 @@ def run_show(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps(out))
         return 0
-    print(f"{vehicle.name}: damper laws at the damper shaft (compression +); zeta = c / C_crit, "
-          "C_crit = 2 sqrt(k m_s) at the damper")
+    from damperopt.units import output_units
+
+    u = output_units(args.units)
+    fu, vu, cu = u.label("force"), u.label("velocity"), u.label("damping")
+    print(f"{vehicle.name}: damper laws at the damper shaft (compression +); zeta is the physical (wheel) ratio "
+          "c_wheel / (2 sqrt(k_wheel m_s)); 'URE05e' is the study's at-the-damper ratio c / (2 sqrt(k m_s)) "
+          "= zeta * MR")
     for a, s in out["axles"].items():
-        z = s["zeta"]
-        print(f"\n[{a}] {s['damper']['model']}  m_s = {s['corner_sprung_mass_kg']:.2f} kg  MR = {s['motion_ratio']:g}"
-              f"  C_crit = {s['critical_damping_n_s_m']:.0f} N s/m (at the wheel {s['critical_damping_wheel_n_s_m']:.0f})")
+        z, zs = s["zeta"], s["zeta_ure05e_at_damper"]
+        print(f"\n[{a}] {s['damper']['model']}  m_s = {u.value(s['corner_sprung_mass_kg'], 'mass'):.2f} "
+              f"{u.label('mass')}  MR = {s['motion_ratio']:g}"
+              f"  C_crit = {u.value(s['critical_damping_n_s_m'], 'damping'):.4g} {cu} at the damper "
+              f"(URE05e at-the-damper convention {u.value(s['critical_damping_ure05e_at_damper_n_s_m'], 'damping'):.4g})")
         c = s["coefficients_n_s_m"]
-        print(f"  low speed : compression {c['low_speed_compression']:7.0f} N s/m  zeta {z['low_speed_compression']:.2f}"
-              f" | rebound {c['low_speed_rebound']:7.0f} N s/m  zeta {z['low_speed_rebound']:.2f}")
-        print(f"  high speed: compression {c['high_speed_compression']:7.0f} N s/m  zeta {z['high_speed_compression']:.2f}"
-              f" | rebound {c['high_speed_rebound']:7.0f} N s/m  zeta {z['high_speed_rebound']:.2f}")
+        for speed in ("low", "high"):
+            kc, kr = f"{speed}_speed_compression", f"{speed}_speed_rebound"
+            print(f"  {speed + ' speed':<10}: compression {u.value(c[kc], 'damping'):8.4g} {cu}  zeta {z[kc]:.2f} "
+                  f"(URE05e {zs[kc]:.2f}) | rebound {u.value(c[kr], 'damping'):8.4g} {cu}  zeta {z[kr]:.2f} "
+                  f"(URE05e {zs[kr]:.2f})")
         if s["body_frequency_hz"] is not None:
             hop = s["wheel_hop_frequency_hz"]
             print(f"  body {s['body_frequency_hz']:.2f} Hz" + (f", wheel hop {hop:.1f} Hz" if hop else ""))
-        print("  velocity [mm/s]   force [N]   secant zeta")
+        print(f"  {'velocity [' + vu + ']':>16} {'force [' + fu + ']':>12} {'secant zeta':>12}")
         for pt in s["points"]:
-            print(f"  {pt['velocity_m_s'] * 1e3:14.1f} {pt['force_n']:11.1f} {pt['secant_zeta']:12.2f}")
+            print(f"  {u.value(pt['velocity_m_s'], 'velocity'):16.4g} {u.value(pt['force_n'], 'force'):12.1f} "
+                  f"{pt['secant_zeta']:12.2f}")
     return 0
 
 
