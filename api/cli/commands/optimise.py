@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from damperopt.api.cli.progress import ProgressBar
@@ -61,5 +62,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"objective: baseline {result['baseline']['objective']:.4f} -> recommended {result['objective']:.4f} "
           f"({100 * result['objective_change']:+.1f} %)")
     print(format_windows(result))
+    for line in result.get("warnings", []):  # at_bound parameters, limits that never bind
+        print(f"warning: {line}", file=sys.stderr)
     print(f"written: {out}/result.json, revalving.csv/json/md, {', '.join(result['artifacts'])}")
     return 0
