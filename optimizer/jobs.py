@@ -381,7 +381,7 @@ def _check_semantics(job: Job) -> None:
     n = count_evaluations(job)
     if n > job.search.max_evaluations:
         raise InputError(f"search: the job needs {n} evaluations, more than search.max_evaluations = "
-                         f"{job.search.max_evaluations}; reduce the grid or raise the limit",
+                         f"{job.search.max_evaluations}; reduce {_evaluation_field(job)} or raise the limit",
                          field="search.max_evaluations")
 
 
@@ -442,9 +442,9 @@ def refuse_coercions(raw: Any, clean: Any, where: str, units: bool = False) -> N
         if isinstance(c, bool) and not isinstance(r, bool):
             raise InputError(f"{path} = {r!r}: must be true or false", field=path)
         if isinstance(r, dict) and isinstance(c, dict):
-            stack.extend((v, c[k], f"{path}.{k}") for k, v in r.items() if k in c)
+            stack.extend((v, c[k], f"{path}.{k}" if path else str(k)) for k, v in r.items() if k in c)
         elif isinstance(r, (list, tuple)) and isinstance(c, (list, tuple)) and len(r) == len(c):
-            stack.extend((rv, cv, f"{path}.{i}") for i, (rv, cv) in enumerate(zip(r, c)))
+            stack.extend((rv, cv, f"{path}.{i}" if path else str(i)) for i, (rv, cv) in enumerate(zip(r, c)))
 
 
 def _inline_roads(data: dict, base_dir: str | Path | None) -> dict:
