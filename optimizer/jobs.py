@@ -328,9 +328,6 @@ class Job(Spec):
             raise ValueError(f"scenarios: names must be unique, got {names}")
         if not any(s.role == "objective" for s in self.scenarios):
             raise ValueError("scenarios: at least one scenario needs role objective")
-        if not sum(s.weight for s in self.scenarios if s.role == "objective") > 0:
-            raise ValueError("scenarios: the objective scenarios' weights are all 0; give at least one a weight > 0 "
-                             "(weights are shares of the weighted objective)")
         return self
 
     def vehicle_spec(self) -> Vehicle:
@@ -357,6 +354,9 @@ def _check_semantics(job: Job) -> None:
             raise InputError(f"objective.metric = {job.objective.metric!r}: scenario {s.name!r} ({s.kind}) does "
                              f"not give it; give the scenario its own metric (allowed: {', '.join(allowed)})",
                              field="objective.metric")
+    if not sum(s.weight for s in job.scenarios if s.role == "objective") > 0:
+        raise InputError("scenarios: the objective scenarios' weights are all 0; give at least one a weight > 0 "
+                         "(weights are shares of the weighted objective)", field="scenarios")
     by_name = {s.name: s for s in job.scenarios}
     for i, c in enumerate(job.constraints.metrics):
         where = f"constraints.metrics.{i}"

@@ -173,9 +173,9 @@ def mark_search_bounds(window: AxleWindow, bounds: Mapping[str, Interval], label
         if p not in bounds or p not in bound_by:
             continue
         lo, hi = bounds[p]
-        if bound_side(a, lo, hi) == "low":
+        if bound_side(a, lo, hi) is not None:  # a window collapsed onto the high bound: both ends
             bound_by[p][0] = label
-        if bound_side(b, lo, hi) == "high":
+        if bound_side(b, lo, hi) is not None:
             bound_by[p][1] = label
     return AxleWindow(dict(window.params), bound_by)
 

@@ -2,8 +2,9 @@
 
 - ``objective_vs_<axle>_<param>.png``: each objective scenario's objective against
   one searched parameter, the others at that scenario's optimum (as in the URE05e
-  study's figures 3.2-3.9), with its optimum, infeasible points crossed out and the
-  window shaded;
+  study's figures 3.2-3.9), with its optimum, infeasible points crossed out, the
+  window shaded, and a search bound that an optimum or a window edge sits on
+  (``at_bound`` in the result) drawn as a red dashed line with what sits there;
 - ``damper_curves.png``: per searched axle, the current and recommended force–velocity
   curves, the window band and lines of constant damping ratio;
 - ``damper_velocity_histogram.png``: damper-velocity histograms of baseline and
@@ -31,12 +32,17 @@ UNITS = {"c": "N s/m", "c_high": "N s/m", "e_d": "-", "knee": "m/s", "progressiv
 
 def _objective_plots(out: Path, lines: dict, result: dict, metric: str) -> list[str]:
     names = []
+    metrics = {r["name"]: r.get("metric", metric) for r in result["scenarios"]}
+    one_metric = len(set(metrics.values())) <= 1
+    # a normalised job: each line over its scenario's baseline value, as the weighted objective takes it
+    scale = {r["name"]: r.get("normaliser") or 1.0 for r in result["scenarios"]}
+    normalised = any("normaliser" in r for r in result["scenarios"])
     for name, per_sc in lines.items():
         axle, p = name.split(".", 1)
         fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
         for k, (sc, (x, f, ok)) in enumerate(per_sc.items()):
-            x, f, ok = np.array(x), np.array(f), np.array(ok, bool)
-            ax.plot(x, f, "-", color=f"C{k}", lw=1.5, label=sc)
+            x, f, ok = np.array(x), np.array(f) / scale.get(sc, 1.0), np.array(ok, bool)
+            ax.plot(x, f, "-", color=f"C{k}", lw=1.5, label=sc if one_metric else f"{sc} ({metrics.get(sc, metric)})")
             ax.plot(x[~ok], f[~ok], "x", color=f"C{k}", ms=6)
             opt = next((r["optimum"].get(axle, {}).get(p) for r in result["scenarios"] if r["name"] == sc), None)
             if opt is None:  # pragma: no cover - every line belongs to a reported scenario
@@ -46,8 +52,13 @@ def _objective_plots(out: Path, lines: dict, result: dict, metric: str) -> list[
         win = result["windows"].get(axle, {}).get(p)
         if win:
             ax.axvspan(win[0], win[1], color="C2", alpha=0.15, label="window")
+        for flag in result.get("at_bound", []):
+            if flag["axle"] == axle and flag["parameter"] == p:
+                ax.axvline(flag["search_bound"], color="red", ls="--", lw=1.5,
+                           label=f"at search bound: {', '.join(flag['what'])}")
         ax.set_xlabel(f"{axle} {p} [{UNITS.get(p, '')}]")
-        ax.set_ylabel(f"objective: mean {metric} [-]")
+        ax.set_ylabel("objective over its baseline value [-]" if normalised else
+                      f"objective: mean {metric} [-]" if one_metric else "objective: each scenario's metric (legend)")
         ax.set_title(f"Objective against {axle} {p} (others at each scenario's optimum, o; x = infeasible)",
                      fontsize=10)
         ax.grid(True, alpha=0.3)
