@@ -173,8 +173,10 @@ class AxleWindowResult(pydantic.BaseModel):
     __pydantic_extra__: dict[str, Range]
 
     damping_ratio: dict[str, Range] | None = Field(None, exclude_if=lambda v: v is None,
-                                                   description="coefficient ranges over C_crit [-]")
-    critical_damping: Finite = Field(gt=0, description="C_crit of the corner at the damper [N s/m]")
+                                                   description="physical (wheel) damping ratios: coefficient "
+                                                               "ranges over the physical C_crit [-]")
+    critical_damping: Finite = Field(gt=0, description="physical critical damping of the corner as a coefficient "
+                                                       "at the damper, 2 MR sqrt(k m_s) [N s/m]")
     bound_by: dict[str, tuple[str, str]] = Field(
         description="parameter -> [what sets the low end, what sets the high end]: the objective scenario whose "
                     "optimum it is, the limit that cuts it (a LimitResult label), or 'search_bound'")
@@ -205,10 +207,19 @@ class RevalvingAxleHeader(_Doc):
     force_unit: str
     velocity_unit: str
     motion_ratio: Finite = Field(gt=0, description="wheel travel / damper travel [-]")
-    critical_damping_N_s_m: Finite
-    damping_ratio: dict[str, Range] | None = None
-    knee_m_s: Finite | None = None
+    critical_damping_N_s_m: Finite = Field(description="physical critical damping at the damper, 2 MR sqrt(k m_s)")
+    critical_damping_ure05e_at_damper_N_s_m: Finite | None = Field(
+        None, description="the URE05e study's at-the-damper C_crit, 2 sqrt(k m_s)")
+    damping_ratio_convention: str | None = None
+    damping_ratio: dict[str, Range] | None = Field(None, description="physical (wheel) damping ratios of the window")
+    knee_m_s: Finite | None = Field(None, description="knee of the recommended damper (the one the table evaluates)")
     high_speed_coefficient_N_s_m: Finite | None = None
+    spring_rate_N_m: Finite | None = None
+    corner_sprung_mass_kg: Finite | None = None
+    recommended_damper: dict[str, Any] | None = Field(None, description="the recommended damper law in full")
+    current_damper: dict[str, Any] | None = Field(None, description="the vehicle file's damper law in full")
+    click_maps: dict[str, Any] | None = Field(None, exclude_if=lambda v: v is None,
+                                              description="the damper's click maps from the vehicle file")
 
 
 class RevalvingRow(_Doc):

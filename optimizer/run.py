@@ -110,12 +110,16 @@ def _write(out: Path, ctx: RunContext, optima, final, rep: Report, plots: bool, 
 
         artifacts = write_result_plots(out, ctx.job, ctx.base, final.recommended, optima.lines,
                                        rep.result.to_document(), final.member(0), final.member(1))
+    from damperopt.optimizer.revalving import revalving_sheet
+
     revalving = rep.revalving
-    write_text_atomic(out / "revalving.csv", revalving.to_csv())
-    write_json_atomic(out / "revalving.json", revalving.to_dict())
+    sheet = revalving_sheet(rep.result.to_document())   # the supplier's sheet, from result.json's own numbers
+    write_text_atomic(out / "revalving.csv", sheet.to_csv())
+    write_text_atomic(out / "revalving.json", sheet.to_json())
     write_text_atomic(out / "revalving.md",
-                      revalving.to_markdown("damper_curves.png" if "damper_curves.png" in artifacts else None))
-    result = rep.result.model_copy(update={"artifacts": artifacts,
+                      sheet.to_markdown("damper_curves.png" if "damper_curves.png" in artifacts else None))
+    sheet.to_pdf(out / "revalving.pdf")
+    result = rep.result.model_copy(update={"artifacts": artifacts + ["revalving.pdf"],
                                            "elapsed_s": round(time.perf_counter() - t_start, 3)})
     write_result(out / "result.json", result)
     return Report(result, revalving)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from damperopt.models.damping import critical_damping
+from damperopt.models.damping import critical_damping_physical
 from damperopt.models.vehicle import corner_sprung_mass
 from damperopt.optimizer.evaluate import searched_damper
 from damperopt.optimizer.jobs import scenario_metric, spec_hash
@@ -14,7 +14,7 @@ from damperopt.optimizer.pipeline.final import Constraints, FinalRuns
 from damperopt.optimizer.pipeline.problems import JobOptima
 from damperopt.optimizer.result import (AtBound, AxleWindowResult, Baseline, JobResult, LimitResult,
                                         ScenarioResult)
-from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving
+from damperopt.optimizer.revalving import RevalvingSpec, axle_revalving, revalving_header
 from damperopt.optimizer.windows import bound_side, coefficient_ranges, damping_ratio_ranges
 
 __all__ = ["Report", "report", "SCENARIO_METRICS", "at_bound", "warnings"]
@@ -40,7 +40,8 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     params = win.params
     fixed_damper = searched_damper(ax.damper, model, dict(optima.optimum[axle]), f"vehicle.{axle}.damper")
     fixed = fixed_damper.model_dump()
-    c_crit = float(critical_damping(ax.spring_rate, corner_sprung_mass(base, axle)))
+    ms = corner_sprung_mass(base, axle)
+    c_crit = float(critical_damping_physical(ax.spring_rate, ms, ax.motion_ratio))  # physical, at the damper
     out: dict = {p: [float(v[0]), float(v[1])] for p, v in params.items()}
     if model == "dual_rate":
         coeff = coefficient_ranges(params, fixed)
@@ -56,10 +57,8 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     revalving = axle_revalving(
         axle, fixed_damper, {p: (v[0], v[1]) for p, v in params.items()}, ctx.job.revalving.velocities,
         current=ax.damper,
-        header={"motion_ratio": ax.motion_ratio, "critical_damping_N_s_m": round(c_crit, 1),
-                "damping_ratio": out.get("damping_ratio"),
-                "knee_m_s": fixed.get("knee", fixed.get("knee_compression")),
-                "high_speed_coefficient_N_s_m": fixed.get("c_high", fixed.get("high_speed_compression"))})
+        header=revalving_header(ax.spring_rate, ms, ax.motion_ratio, fixed_damper, ax.damper,
+                                out.get("damping_ratio")))
     return AxleWindowResult(**out), revalving
 
 

@@ -39,9 +39,10 @@ def test_window_is_the_envelope_of_scenario_optima(job_doc, tmp_path):
     for s in res["scenarios"]:
         a, b = s["intervals"]["front"]["c"]
         assert a <= s["optimum"]["front"]["c"] <= b
-    # the recommended optimum lies inside the window, and the damping ratio uses C_crit at the damper
+    # the recommended optimum lies inside the window, and the damping ratio is the physical one:
+    # C_crit at the damper = MR^2 * 2 sqrt(k/MR^2 * m_s) = 2 MR sqrt(k m_s), MR = 2
     assert w["c"][0] <= res["optimum"]["front"]["c"] <= w["c"][1]
-    assert w["critical_damping"] == pytest.approx(2 * np.sqrt(61000 * 69.95))
+    assert w["critical_damping"] == pytest.approx(2 * 2.0 * np.sqrt(61000 * 69.95))
     assert w["damping_ratio"]["low_speed"][0] == pytest.approx(w["c"][0] / w["critical_damping"])
     assert set(res["artifacts"]) >= {"objective_vs_front_c.png", "damper_curves.png", "damper_velocity_histogram.png"}
     for name in res["artifacts"]:
@@ -77,12 +78,17 @@ def test_revalving_numbers_are_the_damper_law(job_doc, tmp_path):
     doc = _two_speeds(job_doc, search={"damper_model": "dual_rate", "parameters": {"c": [2000, 5000], "e_d": [0.0, 0.5]},
                                        "grid": {"c": 4, "e_d": 3}}, window={"points": 5})
     res = run_job(parse_job(doc), tmp_path)
-    df = pd.read_csv(tmp_path / "revalving.csv")
+    df = pd.read_csv(tmp_path / "revalving.csv", comment="#")
     w = res["windows"]["front"]
     assert w["low_speed_rebound"] == pytest.approx([w["c"][0] * (1 + w["e_d"][0]), w["c"][1] * (1 + w["e_d"][1])])
     assert w["low_speed_compression"] == pytest.approx([w["c"][0] * (1 - w["e_d"][1]), w["c"][1] * (1 - w["e_d"][0])])
+    # the sheet's band: the window where it has width, else the scenario intervals (revalving sheet tests)
+    band = json.loads((tmp_path / "revalving.json").read_text())["axles"]["front"]["header"]["parameters"]
+    for p in ("c", "e_d"):
+        if w[p][1] > w[p][0]:
+            assert [band[p]["min"], band[p]["max"]] == w[p]
     corners = [parse_damper({"model": "dual_rate", "c": c, "e_d": e, "knee": 0.05, "c_high": 1500})
-               for c in w["c"] for e in w["e_d"]]
+               for c in (band["c"]["min"], band["c"]["max"]) for e in (band["e_d"]["min"], band["e_d"]["max"])]
     current = parse_damper(doc["vehicle"]["front"]["damper"])
     for _, row in df[df.axle == "front"].iterrows():
         v = row.velocity_m_s
@@ -130,7 +136,7 @@ def test_export_cli_writes_the_revalving_spec(job_doc, tmp_path, capsys):
     assert main(["export", str(out / "result.json"), "--format", "csv", "--out", str(tmp_path / "x.csv")]) == 0
     assert (tmp_path / "x.csv").read_text() == (out / "revalving.csv").read_text()
     assert main(["export", str(out / "result.json"), "--format", "md"]) == 0
-    assert "# Revalving specification" in capsys.readouterr().out
+    assert "# Revalving sheet" in capsys.readouterr().out
     assert main(["export", str(tmp_path / "nope.json")]) == 2
 
 
