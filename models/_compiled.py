@@ -31,7 +31,7 @@ from damperopt.models.magic_formula import lateral_packed  # noqa: E402
 #: :func:`models.magic_formula.lateral_packed`, compiled for one wheel.
 _mf_lateral = njit(cache=True, inline="always")(lateral_packed)
 
-__all__ = ["step_chunk", "step_chunk_serial", "accumulate_ride"]
+__all__ = ["step_chunk", "accumulate_ride"]
 
 
 @njit(cache=True, inline="always")
@@ -483,28 +483,6 @@ def step_chunk(x, U, k0, T, n_blocks,
     """
     B = x.shape[1]
     for blk in prange(n_blocks):
-        status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv,
-                             Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs,
-                             fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin,
-                             ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0, Or, Oc, Ov, Od, dense_o,
-                             Oconst, keep_y, Y, acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges,
-                             e0, inv_de, limit)
-
-
-@njit(cache=True)
-def step_chunk_serial(x, U, k0, T, n_blocks,
-               Mr, Mc, Mv, Md, dense_m,
-               Vr, Vc, Vv, Ar, Ac, Av,
-               sidx, didx, zuidx,
-               inv_mr, c0, offset, gap, kbs, fz0, kt, ct,
-               has_damper, tab, law_idx, npts, inv_vs, umax, sanitise,
-               has_tyre, ty_lin, ty_fz0, ty_mu, ty_fls, ty_cs, ty_csls, ty_shape, ty_mf, C0,
-               Or, Oc, Ov, Od, dense_o, Oconst, keep_y, Y,
-               acc_on, acc_from, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
-               limit, status):
-    """:func:`step_chunk` in the calling thread (small batches: no parallel region to wait on)."""
-    B = x.shape[1]
-    for blk in range(n_blocks):
         status[blk] = _block((blk * B) // n_blocks, ((blk + 1) * B) // n_blocks, x, U, k0, T, n_blocks, Mr, Mc, Mv,
                              Md, dense_m, Vr, Vc, Vv, Ar, Ac, Av, sidx, didx, zuidx, inv_mr, c0, offset, gap, kbs,
                              fz0, kt, ct, has_damper, tab, law_idx, npts, inv_vs, umax, sanitise, has_tyre, ty_lin,

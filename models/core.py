@@ -37,6 +37,7 @@ the step and one suggested step (:func:`suggested_step`).
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -182,13 +183,24 @@ def diverged(time: float, step: float, recommended: float | None) -> SimulationD
         f"the step is too large for the stiffest mode; use step <= {sug:.3g} s", time, step, sug)
 
 
+@contextlib.contextmanager
 def _scheduling(parallel: bool):
-    """Blocks handed out one at a time to the threads (dynamic scheduling): on a busy
-    machine a thread that loses its core delays one block, not its whole static share."""
-    import contextlib
-
+    """Threads for one run of the loop. Parallel: the blocks are handed out one at a time
+    (dynamic scheduling), so on a busy machine a thread that loses its core delays one
+    block, not its whole static share. Otherwise one thread (this one): a parallel region
+    waits for its slowest thread, which for a small batch costs more than it saves. One
+    compiled loop serves both (one compile, one cache to load)."""
     import numba
-    return numba.parallel_chunksize(1) if parallel else contextlib.nullcontext()
+    if parallel:
+        with numba.parallel_chunksize(1):
+            yield
+        return
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 
 
 def _threads() -> int:
@@ -258,7 +270,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
     ------
     SimulationDiverged
     """
-    from damperopt.models._compiled import step_chunk, step_chunk_serial
+    from damperopt.models._compiled import step_chunk
 
     cr = stepper.corners
     x = _c(np.asarray(x0, float).T)
@@ -304,17 +316,17 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
         slip = Form(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 1)), nc)
     nblk = n_blocks(B)
     status = np.zeros(nblk, np.int64)
-    kernel = step_chunk if (nblk > 1 and B >= PARALLEL_MIN and _threads() > 1) else step_chunk_serial
+    parallel = nblk > 1 and B >= PARALLEL_MIN and _threads() > 1
     M, V = stepper.M, cr.velocity
     corner_args = (_c(cr.s_index, np.int64), _c(cr.d_index, np.int64), _c(cr.zu_index, np.int64),
                    _c(cr.inv_mr), _c(cr.c0), _c(cr.offset), _c(cr.gap), _c(cr.kbs), _c(cr.fz0), _c(cr.kt),
                    _c(cr.ct))
     Md, dense_m = _dense(M, n, stepper.width)
     Od, dense_o = _dense(outputs, p, stepper.width + 3 * nc)
-    with _scheduling(kernel is step_chunk):
+    with _scheduling(parallel):
         for k0 in range(0, steps, T_chunk):
             T = min(T_chunk, steps - k0)
-            kernel(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col,
+            step_chunk(x, U, k0, T, nblk, M.row, M.col, M.val, Md, dense_m, V.row, V.col, V.val, slip.row, slip.col,
                    slip.val, *corner_args, has_damper, tabf, law_idx, npts, inv_vs, umax, bool(cr.sanitise), *tyre_args,
                    outputs.row, outputs.col, outputs.val, Od, dense_o, const, keep_y, Y,
                    acc_on, int(sum_from), cols, S.static, S.s, S.ss, S.lift, S.peak, S.hist, S.edges,
@@ -336,7 +348,7 @@ def warm() -> None:
     from damperopt.models.quarter_car import quarter_car, reference_damping
     from damperopt.models.ride import simulate
 
-    for n in (1, PARALLEL_MIN):  # the serial and the parallel loop
+    for n in (1, PARALLEL_MIN):  # one thread and all threads
         d = DamperBatch.from_dual_rate(c=np.full(n, 2000.0), e_d=0.3, knee=0.05, c_high=1500.0)
         model = quarter_car(70.0, 8.5, 61000.0, 2.0, reference_damping(d, n), 124000.0, damper=d)
         simulate(model, np.zeros((11, 1)), 1e-3, keep_traces=True)
