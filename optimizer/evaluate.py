@@ -160,7 +160,8 @@ class LimitTerm:
     excess : ndarray (batch,)
         Normalised excess, > 0 where violated (value over bound minus 1 for the step-steer
         limits and travel, the excess over ``|bound|`` for a metric constraint (over 1 when
-        the bound is 0), over max(bound, 1e-3) for the lift-off share, 1 where the car slid).
+        the bound is 0), over max(bound, 1e-3) for the lift-off share; 1 where the car slid
+        and -1 where it held the circle).
     """
 
     label: str
@@ -198,8 +199,8 @@ def limit_terms(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
         v = res["lift_off_fraction"].max(axis=1)
         term(f"{name}: lift_off_fraction", "lift_off_fraction", "max", v, lim, (v - lim) / max(lim, 1e-3))
     if res.slid is not None:
-        s = res.slid.astype(float)
-        term(f"{name}: the car slid (the tyres cannot hold the circle)", "slid", "max", s, 0.0, s)
+        s = res.slid.astype(float)  # an outcome: excess 1 where it slid, -1 where it held the circle
+        term(f"{name}: the car slid (the tyres cannot hold the circle)", "slid", "max", s, 0.0, 2.0 * s - 1.0)
     if scenario.role == "constraint" and res.step_steer is not None:
         from damperopt.optimizer.jobs import StepSteerLimits
 

@@ -602,7 +602,10 @@ def count_evaluations(job: Job) -> int:
     uncoupled, one for all axles when coupled), plus the interval lines through each
     scenario's optimum and the weighted optimum, the sub-grid candidates and the
     feasibility lines of the window, plus the final runs (baseline, recommendation,
-    each scenario's optimum). An upper bound: repeated points are simulated once.
+    each scenario's optimum), the window corners of the constraints step, the baseline runs
+    that normalise the terms, and (grid, a job with limits) the regula-falsi steps that move
+    optima and window edges onto a limit's boundary. An upper bound: repeated points are
+    simulated once.
     Other methods: :func:`search_evaluations` for the weighted objective and each
     objective scenario, plus the same lines and final runs.
     """
@@ -614,6 +617,14 @@ def count_evaluations(job: Job) -> int:
     final = 2 + n_obj  # baseline, recommendation, each scenario's optimum
     # the constraints step: each searched axle's window corners, the other axles at the recommendation
     final += len(s.axles) * 2 ** n_axes
+    # optima and window edges moved onto a limit's boundary (grid), when the job has limits
+    # (its constraints, a constraint scenario, or a full-car scenario the car can slide off)
+    c = job.constraints
+    limited = (c.travel_peak is not None or c.lift_off_fraction is not None or bool(c.metrics) or job.model == "full"
+               or any(sc.role == "constraint" for sc in job.scenarios))
+    from damperopt.optimizer.pipeline.boundary import BOUNDARY_ITERATIONS
+
+    boundary = 2 * per_problem_axes * (n_obj + 2) * BOUNDARY_ITERATIONS if limited else 0
     if normalised(job):
         final += problems  # the baseline of each problem, the terms' normalisers
     if s.method == "grid":
@@ -622,7 +633,7 @@ def count_evaluations(job: Job) -> int:
             pts *= s.grid.get(p, 1) if hi > lo else 1
         pts = pts ** (len(s.axles) if s.coupled else 1)
         # + the weighted optimum's lines and the sub-grid candidates
-        return problems * (pts + lines + per_problem_axes * job.window.points + n_obj + 1) + final
+        return problems * (pts + lines + per_problem_axes * job.window.points + n_obj + 1 + boundary) + final
     return problems * ((n_obj + 1) * search_evaluations(job) + lines) + final
 
 

@@ -89,10 +89,12 @@ def at_bound(ctx: RunContext, optima: JobOptima) -> list[AtBound]:
 
 
 def warnings(flags: list[AtBound], limits: list[LimitResult]) -> list[str]:
-    """One line per at_bound parameter and per limit that never binds (what the CLI prints)."""
+    """One line per at_bound parameter, and one naming the limits that never bind (what the CLI prints)."""
     lines = [f"at_bound: {f.axle}.{f.parameter} sits on its search {f.side} bound {f.search_bound:g} "
              f"({', '.join(f.what)}); widen search.parameters.{f.parameter} to decide it" for f in flags]
-    lines += [f"not binding: {lim.label} {lim.note}" for lim in limits if not lim.binding]
+    idle = [lim for lim in limits if not lim.binding]
+    if idle:
+        lines.append(f"not binding: {'; '.join(lim.label for lim in idle)}: {idle[0].note}")
     return lines
 
 

@@ -136,7 +136,8 @@ def test_a_constraint_that_never_binds_is_flagged(job_doc):
     assert [lim["active"] for lim in res["limits"]] == [False, False]
     assert res["limits"][1]["sense"] == "min" and res["limits"][1]["recommendation"]["margin"] > 0.9
     assert all("never binds" in lim["note"] for lim in res["limits"])
-    assert res["warnings"] == [f"not binding: {lim['label']} {lim['note']}" for lim in res["limits"]]
+    assert res["warnings"] == [f"not binding: straight: travel_peak <= 0.5; straight: fz_dlc >= 0.01: never binds: "
+                               "satisfied at every one of the 18 points the search evaluated (the whole grid)"]
 
 
 def test_at_bound_when_the_box_is_too_narrow_and_not_otherwise(job_doc, tmp_path):
@@ -166,7 +167,7 @@ def test_the_cli_prints_the_warnings(job_doc, tmp_path, capsys):
     assert main(["optimise", str(path), "--out", str(tmp_path / "out"), "--no-cache", "--quiet"]) == 0
     err = capsys.readouterr().err
     assert "warning: at_bound: front.c sits on its search high bound 2500" in err
-    assert "warning: not binding: straight: travel_peak <= 0.5 never binds" in err
+    assert "warning: not binding: straight: travel_peak <= 0.5: never binds" in err
 
 
 def _bad(job_doc, change):
