@@ -24,6 +24,7 @@ import pydantic
 import yaml
 from pydantic import Field
 
+from damperopt.models.clicks import ClickMap
 from damperopt.models.dampers import DAMPER_MODELS, DamperSpec, parse_damper
 from damperopt.errors import InputError
 from damperopt.spec import Spec, load_document, parse
@@ -244,6 +245,18 @@ class Axle(Spec):
     """Inerter between body and wheel, at the wheel [kg]."""
     tyre: Tyre | None = None
     damper: Annotated[DamperSpec, Field(discriminator="model")]
+    click_maps: list[ClickMap] | None = None
+    """The damper's adjuster click maps (models.clicks), one per adjuster; windows and the
+    revalving sheet are also given in clicks."""
+
+    @pydantic.field_validator("click_maps")
+    @classmethod
+    def _one_map_per_adjuster(cls, maps):
+        names = [m.adjuster for m in maps or ()]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"adjuster {', '.join(dup)} has more than one click map: one map per adjuster")
+        return maps
 
 
 class Vehicle(Spec):

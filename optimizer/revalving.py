@@ -20,6 +20,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from damperopt.models.clicks import ADJUSTER_QUANTITY, window_in_clicks
 from damperopt.models.dampers import DamperSpec, damper_force, parse_damper
 from damperopt.models.damping import (AT_DAMPER, CONVENTIONS, PHYSICAL, critical_damping,
                                       critical_damping_physical)
@@ -193,7 +194,7 @@ def revalving_from_dict(doc: dict) -> RevalvingSpec:
 # ---------------------------------------------------------------------------
 
 def revalving_header(spring_rate: float, sprung_mass: float, motion_ratio: float, recommended: DamperSpec,
-                     current: DamperSpec, damping_ratio: Mapping | None = None) -> dict:
+                     current: DamperSpec, damping_ratio: Mapping | None = None, click_maps=None) -> dict:
     """The facts of one axle's revalving header as stored in ``result.json``.
 
     Parameters
@@ -210,6 +211,8 @@ def revalving_header(spring_rate: float, sprung_mass: float, motion_ratio: float
         The vehicle file's damper.
     damping_ratio : mapping, optional
         The window's physical damping ratios (``name -> [low, high]``).
+    click_maps : sequence of ClickMap, optional
+        The axle's adjuster click maps (vehicle file ``<axle>.click_maps``).
 
     Returns
     -------
@@ -230,7 +233,8 @@ def revalving_header(spring_rate: float, sprung_mass: float, motion_ratio: float
             "knee_m_s": rec.get("knee", rec.get("knee_compression")),
             "high_speed_coefficient_N_s_m": rec.get("c_high", rec.get("high_speed_compression")),
             "spring_rate_N_m": float(spring_rate), "corner_sprung_mass_kg": float(sprung_mass),
-            "recommended_damper": rec, "current_damper": current.model_dump()}
+            "recommended_damper": rec, "current_damper": current.model_dump(),
+            **({"click_maps": {m.adjuster: m.model_dump() for m in click_maps}} if click_maps else {})}
 
 
 #: What the sheet says when a parameter's window has no width.
@@ -340,6 +344,22 @@ def _sheet_axle(axle: str, doc: dict, velocities: np.ndarray) -> SheetAxle:
               for k in rec_coeff}
     ratios = {k: {q: round(c[q] / cc, 4) for q in c} for k, c in coeffs.items()}
     ratios_s = {k: {q: round(c[q] / cs, 4) for q in c} for k, c in coeffs.items()}
+    clicks = {}
+    for adjuster, cmap in (rev.get("click_maps") or {}).items():
+        q = ADJUSTER_QUANTITY[adjuster]
+        if q in bands:
+            band, win, target = bands[q], tuple(float(x) for x in window[q]), float(optimum[q])
+        elif q in coeffs:
+            band = (coeffs[q]["min"], coeffs[q]["max"])
+            win = tuple(float(x) for x in window.get(q, band))
+            target = coeffs[q]["recommended"]
+        elif isinstance(rec.model_dump().get(q), (int, float)):
+            band = win = (float(rec.model_dump()[q]),) * 2
+            target = band[0]
+        else:
+            continue
+        clicks[adjuster] = {"sets": q, "tolerance": window_in_clicks(cmap, *band, recommended=target),
+                            "window": window_in_clicks(cmap, *win, recommended=target)}
     header = {
         "damper_model": rec.model, "current_damper_model": cur.model, "motion_ratio": mr,
         "status": POINT_NOTE if point else "adjustment window",
@@ -352,6 +372,7 @@ def _sheet_axle(axle: str, doc: dict, velocities: np.ndarray) -> SheetAxle:
         "coefficients_N_s_m": coeffs, "damping_ratio": ratios,
         "damping_ratio_ure05e_at_damper": ratios_s, "ure05e_convention": CONVENTIONS[AT_DAMPER],
         "current_damper": cur.model_dump(),
+        **({"clicks": clicks} if clicks else {}),
     }
     return SheetAxle(axle, header, rows)
 
@@ -454,8 +475,10 @@ class RevalvingSheet:
                           f"{_fmt(float(u.value(c['recommended'], 'damping')))} ({_fmt(float(u.value(c['min'], 'damping')))}"
                           f" .. {_fmt(float(u.value(c['max'], 'damping')))}); zeta physical {_fmt(z['recommended'])} "
                           f"({_fmt(z['min'])} .. {_fmt(z['max'])}); URE05e at-the-damper {_fmt(zs['recommended'])}"))
-        for k, val in h.get("clicks", {}).items():
-            facts.append((f"clicks {k}", _fmt(val)))
+        for k, cl_ in h.get("clicks", {}).items():
+            t, w = cl_["tolerance"], cl_["window"]
+            facts.append((f"clicks, {k} adjuster (sets {cl_['sets']})",
+                          f"tolerance band: {t['note']}; window: {w['note']}"))
         return facts
 
     def _table(self, a: SheetAxle) -> tuple[list[str], list[list[str]]]:

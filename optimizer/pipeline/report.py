@@ -58,7 +58,7 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
         axle, fixed_damper, {p: (v[0], v[1]) for p, v in params.items()}, ctx.job.revalving.velocities,
         current=ax.damper,
         header=revalving_header(ax.spring_rate, ms, ax.motion_ratio, fixed_damper, ax.damper,
-                                out.get("damping_ratio")))
+                                out.get("damping_ratio"), ax.click_maps))
     return AxleWindowResult(**out), revalving
 
 

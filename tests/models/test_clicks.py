@@ -42,3 +42,53 @@ def test_rt12e_zeta_columns_are_c_over_ccrit():
 def test_out_of_range_click():
     with pytest.raises(InputError, match="click = 30.0: must be within 4..25"):
         coefficient_at(RT12E, 30.0)
+
+
+# ---- windows in clicks --------------------------------------------------------------
+
+from damperopt.models.clicks import window_in_clicks  # noqa: E402
+
+
+@pytest.mark.parametrize("low, high", [(2615.4, 4433.0), (1000.0, 2200.0), (520.0, 1600.0), (2100.0, 2100.0)])
+def test_window_in_clicks_against_the_maps_own_interpolation(low, high):
+    """Every whole click of the map is listed exactly when its interpolated coefficient lies in
+    the window; the continuous ends are the inverse interpolation and map back onto the window."""
+    w = window_in_clicks(RT12E, low, high, recommended=float(np.sqrt(low * high)))
+    for click in range(4, 26):
+        inside = low - 1e-6 <= float(coefficient_at(RT12E, click)) <= high + 1e-6
+        assert (click in w["clicks"]) == inside, click
+    assert w["coefficients"] == [float(coefficient_at(RT12E, c)) for c in w["clicks"]]
+    np.testing.assert_allclose(coefficient_at(RT12E, w["click_range"]), [high, low], rtol=1e-12)
+    assert w["reachable"] == bool(w["clicks"])
+    if w["reachable"]:
+        assert w["recommended_click"] in w["clicks"]
+
+
+def test_window_between_clicks_and_outside_the_map_is_unreachable():
+    """3420 N s/m (the quarter-car optimum as a point) lies between click 5 (4000) and 6 (2350):
+    no click reaches it, the nearest in log coefficient is 5; 7000-8000 is beyond click 4 (6000)."""
+    w = window_in_clicks(RT12E, 3420.0, 3420.0)
+    assert not w["reachable"] and w["clicks"] == [] and w["nearest_click"] == 5
+    assert w["click_range"][0] == pytest.approx(float(click_for(RT12E, 3420.0)))
+    assert "not reachable" in w["note"] and "between clicks" in w["note"]
+    out = window_in_clicks(RT12E, 7000.0, 8000.0)
+    assert not out["reachable"] and out["click_range"] is None and "outside the adjuster's range" in out["note"]
+    with pytest.raises(InputError, match=r"window = \[3000.0, 2000.0\]"):
+        window_in_clicks(RT12E, 3000.0, 2000.0)
+
+
+def test_vehicle_click_maps_validated_by_name():
+    from damperopt.models.vehicle import parse_vehicle
+    import yaml
+    from pathlib import Path
+
+    doc = yaml.safe_load((Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yaml").read_text())
+    doc["front"]["click_maps"] = [RT12E]
+    v = parse_vehicle(doc)
+    assert v.front.click_maps[0].adjuster == "low_speed"
+    doc["front"]["click_maps"] = [RT12E, RT12E]
+    with pytest.raises(InputError, match="front.click_maps.*one map per adjuster"):
+        parse_vehicle(doc)
+    doc["front"]["click_maps"] = [{**RT12E, "adjuster": "bump"}]
+    with pytest.raises(InputError, match=r"front.click_maps.0.adjuster"):
+        parse_vehicle(doc)

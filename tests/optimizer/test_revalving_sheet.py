@@ -140,3 +140,25 @@ def test_old_result_without_the_sheet_facts_is_refused_by_name(quarter, tmp_path
     p = tmp_path / "old.json"
     p.write_text(json.dumps(d))
     assert main(["export", str(p), "--format", "md"]) == 2
+
+
+def test_sheet_in_clicks_from_the_vehicles_click_map(job_doc, tmp_path):
+    """A vehicle whose front damper has the RT12e Öhlins TTX25 low-speed map: the sheet gives the
+    tolerance band and the window in clicks, checked against the map's own interpolation."""
+    from damperopt.models.clicks import RT12E_OHLINS_TTX25_LOW_SPEED as RT12E, coefficient_at
+    from damperopt.optimizer.jobs import parse_job
+    from damperopt.optimizer.run import run_job
+
+    doc = job_doc(search={"grid": {"c": 15}}, scenarios=[{**job_doc()["scenarios"][0], "duration": 20.0}])
+    doc["vehicle"]["front"]["click_maps"] = [RT12E]
+    res = run_job(parse_job(doc), tmp_path)
+    (a,) = revalving_sheet(res).axles
+    band = a.header["parameters"]["c"]
+    cl = a.header["clicks"]["low_speed"]
+    assert cl["sets"] == "c" and cl["tolerance"]["window"] == [band["min"], band["max"]]
+    for click in range(4, 26):
+        assert (click in cl["tolerance"]["clicks"]) == (band["min"] <= coefficient_at(RT12E, click) <= band["max"])
+    w = res["windows"]["front"]["c"]
+    assert cl["window"]["window"] == w
+    md = (tmp_path / "revalving.md").read_text()
+    assert "clicks, low_speed adjuster (sets c)" in md and "None" not in md
