@@ -218,6 +218,7 @@ def generate(spec: RoadSpec | dict[str, Any], base_dir: str | Path | None = None
             road = read_csv_text(spec.content)
             meta = {"kind": "csv"}
         else:
+            assert spec.path is not None  # the validator asks for exactly one of path and content
             p = Path(spec.path)
             if base_dir is not None and not p.is_absolute():
                 p = Path(base_dir) / p
