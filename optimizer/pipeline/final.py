@@ -97,7 +97,7 @@ def _terms_by_label(ctx: RunContext, runs, vehicles) -> dict[str, list[LimitTerm
 
 def _window_corners(ctx: RunContext, optima: JobOptima) -> list[tuple[str, dict[str, float]]]:
     """(axle, corner) of each searched axle's window, its searched parameters only."""
-    out = []
+    out: list[tuple[str, dict[str, float]]] = []
     for a in ctx.job.search.axles:
         win = optima.windows[a].params
         out.extend((a, c) for c in box_corners({p: win[p] for p in ctx.job.search.parameters if p in win}))
