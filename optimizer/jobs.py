@@ -634,7 +634,7 @@ def count_evaluations(job: Job) -> int:
         pts = pts ** (len(s.axles) if s.coupled else 1)
         # + the weighted optimum's lines and the sub-grid candidates
         return problems * (pts + lines + per_problem_axes * job.window.points + n_obj + 1 + boundary) + final
-    return problems * ((n_obj + 1) * search_evaluations(job) + lines) + final
+    return problems * ((n_obj + 1) * search_evaluations(job) + lines + boundary) + final
 
 
 # -- cost ------------------------------------------------------------------------------

@@ -62,10 +62,14 @@ def scenario_optima(ctx: RunContext, s: Searched) -> Optima:
 
 
 def refine(ctx: RunContext, s: Searched, optima: Optima, lines: Lines) -> Optima:
-    """Sub-grid optima (grid search): the parabola vertices along each line, kept where a true
-    evaluation confirms them (feasible and better than the grid point); other methods: unchanged."""
-    if ctx.job.search.method != "grid":
-        return optima
+    """Sub-grid optima (grid search): the parabola vertices along each line, and optima a limit
+    stops moved onto its boundary, each kept where a true evaluation confirms it (feasible and
+    better than the grid point); other methods: the scenario optima a limit stops, moved onto
+    its boundary."""
+    if ctx.job.search.method != "grid":  # the scenario optima onto a limit's boundary only
+        xs, _, pressed = _onto_boundaries(ctx, s, optima, dict(optima.scenario), (optima.weighted, s.fun),
+                                          weighted_too=False)
+        return replace(optima, scenario=xs, pressed=pressed)
     names = [sc.name for sc in ctx.objectives]
     assert lines.weighted_vertex is not None  # interval_lines gives it for a grid search
     cand = np.array([lines.vertices[n] for n in names] + [lines.weighted_vertex])
@@ -80,14 +84,18 @@ def refine(ctx: RunContext, s: Searched, optima: Optima, lines: Lines) -> Optima
     return replace(optima, scenario=xs, weighted=x_w, pressed=pressed)
 
 
-def _onto_boundaries(ctx: RunContext, s: Searched, optima: Optima, xs: dict, weighted: tuple):
+def _onto_boundaries(ctx: RunContext, s: Searched, optima: Optima, xs: dict, weighted: tuple,
+                     weighted_too: bool = True):
     """Optima a limit stops, moved onto its boundary: along each free coordinate, where the
-    line through the grid optimum has a better but infeasible neighbour. Returns the optima,
-    the weighted optimum and the limits that stop each scenario's optimum where it ends."""
+    line through the optimum (the interval lines, already simulated) has a better but
+    infeasible neighbour. Returns the optima, the weighted optimum (moved too when
+    ``weighted_too``: the grid search, whose weighted lines are simulated) and the limits
+    that stop each scenario's optimum where it ends."""
     ev, problem, points = s.evaluator, s.problem, ctx.job.window.points
     free = [i for i in range(len(problem.names)) if problem.upper[i] > problem.lower[i]]
     names = [sc.name for sc in ctx.objectives]
-    targets = [(j, optima.scenario[n][0]) for j, n in enumerate(names)] + [(None, optima.weighted)]
+    targets = [(j, optima.scenario[n][0]) for j, n in enumerate(names)] + ([(None, optima.weighted)] if weighted_too
+                                                                          else [])
     brackets = []  # (target, coordinate, x_ok, x_bad, label, side)
     for j, x0 in targets:
         for i in free:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from damperopt.models.damping import critical_damping_physical
 from damperopt.models.vehicle import corner_sprung_mass
 from damperopt.optimizer.evaluate import searched_damper
@@ -62,6 +64,14 @@ def _axle_window(ctx: RunContext, optima: JobOptima, axle: str):
     return AxleWindowResult(**out), revalving
 
 
+def _per_wheel(run, metric: str, i: int) -> dict[str, float]:
+    """Member i's metric per wheel (a body metric, one column: ``body``)."""
+    v = np.asarray(run[metric], float).reshape(run.batch, -1)[i]
+    if v.size == len(run.wheels):
+        return {w: float(x) for w, x in zip(run.wheels, v)}
+    return {"body" if v.size == 1 else f"{k}": float(x) for k, x in enumerate(v)}
+
+
 def at_bound(ctx: RunContext, optima: JobOptima) -> list[AtBound]:
     """Each searched parameter whose recommended value, window edge or a scenario's own optimum
     sits on its search bound (within :data:`optimizer.windows.BOUND_TOLERANCE` of the span)."""
@@ -109,7 +119,8 @@ def report(ctx: RunContext, optima: JobOptima, final: FinalRuns, constraints: Co
     scenarios = []
     for j, s in enumerate(ctx.objectives):
         r = final.runs[[k for k, sc in enumerate(job.scenarios) if sc.name == s.name][0]]
-        metrics = {m: {w: float(r[m][2 + j, k]) for k, w in enumerate(r.wheels)} for m in SCENARIO_METRICS if m in r}
+        names = dict.fromkeys((*SCENARIO_METRICS, scenario_metric(job, s)))
+        metrics = {m: _per_wheel(r, m, 2 + j) for m in names if m in r}
         scenarios.append(ScenarioResult(
             name=s.name, weight=s.weight, metric=scenario_metric(job, s),
             normaliser=None if scales is None else float(scales[j]), optimum=optima.scenario_optima[s.name], objective=float(objectives[2 + j, j]),

@@ -236,3 +236,28 @@ def test_a_constraint_scenario_has_no_objective_metric(job_doc):
                                          r"objective metric; limit a constraint scenario's metric under "
                                          r"constraints\.metrics$"):
         parse_job(doc)
+
+
+def test_to_boundary_closes_on_a_closed_form_boundary():
+    """A limit x0^2 + x1^2 <= 2 (normalised excess (r^2 - 2) / 2) and an outcome-like limit
+    (excess -1 / +1 across x0 = 0.3): each bracket's feasible end lands on the boundary,
+    feasible, to 1e-6 of sqrt(2) for the smooth one (brackets as wide as a line step), within the bisection's 2^-6 for the step."""
+    from damperopt.optimizer.pipeline.boundary import to_boundary
+    from damperopt.optimizer.search import Evaluation, Evaluator
+
+    def simulate(X):
+        below = X[:, 1] < -5  # the step limit below x1 = -5, the circle above
+        smooth = np.where(below, -1.0, ((X ** 2).sum(axis=1) - 2.0) / 2.0)
+        step = np.where(below, np.where(X[:, 0] > 0.3, 1.0, -1.0), -1.0)
+        E = np.stack([smooth, step], axis=1)
+        V = np.maximum(E, 0).sum(axis=1)
+        return Evaluation(X[:, :1], V, [None] * len(X), ("circle", "step"), E)
+
+    ev = Evaluator(("x0", "x1"), np.array([-10.0, -10.0]), np.array([10.0, 10.0]), ("s",), np.ones(1), simulate)
+    ok = np.array([[1.2, 0.0], [0.9, 0.9], [0.0, -6.0]])  # brackets of a line step: one feasible, one not
+    bad = np.array([[1.6, 0.0], [1.1, 1.1], [1.0, -6.0]])
+    B = to_boundary(ev, ok, bad)
+    assert np.hypot(*B[0]) == pytest.approx(np.sqrt(2), abs=1e-6) and B[0, 1] == 0
+    assert np.hypot(*B[1]) == pytest.approx(np.sqrt(2), abs=1e-6) and B[1, 0] == pytest.approx(B[1, 1])
+    assert np.hypot(*B[:2].T).max() <= np.sqrt(2)  # the feasible end: never outside
+    assert 0.3 - 1.0 / 2 ** 6 <= B[2, 0] <= 0.3 and B[2, 1] == -6.0
