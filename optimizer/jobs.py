@@ -603,7 +603,7 @@ def count_evaluations(job: Job) -> int:
     scenario's optimum and the weighted optimum, the sub-grid candidates and the
     feasibility lines of the window, plus the final runs (baseline, recommendation,
     each scenario's optimum), the window corners of the constraints step, the baseline runs
-    that normalise the terms, and (grid, a job with limits) the regula-falsi steps that move
+    that normalise the terms, and (a job with limits) the regula-falsi steps that move
     optima and window edges onto a limit's boundary. An upper bound: repeated points are
     simulated once.
     Other methods: :func:`search_evaluations` for the weighted objective and each
