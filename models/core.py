@@ -248,7 +248,7 @@ def run(stepper: Stepper, x0, inputs, outputs: Form | None = None, const=None, o
         Output forms over ``[x, u, r, aux]`` (rows = outputs), with ``const`` (p, 1 or batch).
     on_chunk : callable, optional
         ``on_chunk(k0, Y)`` with ``Y`` (T, p, batch) the outputs at the start of steps
-        ``k0 .. k0+T-1``.
+        ``k0 .. k0+T-1``; a view of a buffer the next chunk overwrites.
     sums, sum_cols, sum_from : optional
         Ride accumulator (:class:`models.metrics.RideAccumulator`) fed inside the loop
         from output rows ``sum_cols`` (4, nw) (tyre

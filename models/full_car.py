@@ -578,6 +578,8 @@ def simulate_full_car(car: FullCar, step: float, road_velocity=None, steer_rate=
     on_outputs : callable, optional
         ``on_outputs(k0, Y)`` with ``Y`` dict name -> (T, batch) of *all* outputs for
         the chunk's steps ``k0 ..`` (for accumulating metrics without keeping traces).
+        The arrays are views of the core's output buffer, valid during the call only
+        (the next chunk overwrites them): copy what must be kept.
     x0 : ndarray (batch, n), optional
         Initial state (deviation from static straight running); zero by default.
     limit : float
