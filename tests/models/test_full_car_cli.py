@@ -18,7 +18,8 @@ def test_simulate_full_json(tmp_path, capsys):
     assert doc["model"] == "full" and doc["scenario"] == "step_steer"
     m = doc["metrics"]
     for w in ("FL", "FR", "RL", "RR"):
-        assert {"fz_rms", "fz_mean", "lift_off_fraction", "damper_velocity_rms"} <= set(m[w])
+        # a step steer on a flat road: the load transfer and travel, not a ride RMS (issue 17)
+        assert {"fz_mean", "lift_off_fraction", "travel_peak"} == set(m[w])
     assert {"fz_mean", "roll_angle_mean", "lateral_acceleration_mean", "yaw_rate_mean",
             "steering_wheel_angle_mean", "speed"} <= set(m["handling"])
     assert {"steady_state", "response_time", "peak_response_time", "overshoot", "settling_time",

@@ -57,7 +57,7 @@ def test_simulate_json_set_and_out(files, capsys):
         assert key in out["metrics"]["front"]
     with open(trace) as fh:
         rows = list(csv.reader(fh))
-    assert rows[0][0] == "t_s" and "fz_front" in rows[0] and len(rows) > 1000
+    assert rows[0][0] == "t_s" and "fz_front_N" in rows[0] and len(rows) > 1000
 
 
 def test_simulate_quarter_rear_and_bad_input_exit_2(files, capsys):
