@@ -67,11 +67,16 @@ def run_job(job: Job, out_dir: str | Path | None = None, progress: Callable[[int
     """
     if backend == "dask":
         import joblib
-        from dask.distributed import Client
 
+        from damperopt.errors import InputError
+
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise InputError("backend = 'dask': dask.distributed is not installed; install the dask extra: "
+                             "pip install 'damperopt[dask]' (or pip install -e '.[dask]' in a clone)",
+                             field="backend") from None
         if not scheduler:
-            from damperopt.errors import InputError
-
             raise InputError("backend = 'dask': give the scheduler address (--scheduler tcp://host:8786)")
         with Client(scheduler), joblib.parallel_config(backend="dask"):
             return _run(job, out_dir, progress, max(n_jobs, 2), "dask", cache_dir, plots)
