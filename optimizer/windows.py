@@ -78,8 +78,8 @@ def envelope(optima: Mapping[str, Mapping[str, float]]) -> AxleWindow:
     params, bound_by = {}, {}
     for p in names:
         vals = {s: float(opt[p]) for s, opt in optima.items() if p in opt}
-        lo_s = min(vals, key=vals.get)
-        hi_s = max(vals, key=vals.get)
+        lo_s = min(vals, key=vals.__getitem__)
+        hi_s = max(vals, key=vals.__getitem__)
         params[p] = (vals[lo_s], vals[hi_s])
         bound_by[p] = [lo_s, hi_s]
     return AxleWindow(params, bound_by)
