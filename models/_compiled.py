@@ -34,7 +34,7 @@ _mf_lateral = njit(cache=True, inline="always")(lateral_packed)
 __all__ = ["step_chunk", "accumulate_ride"]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _searchsorted_right(edges, v):
     """Number of edges <= v (``np.searchsorted(edges, v, side='right')``; NaN -> len)."""
     if v != v:
@@ -49,7 +49,7 @@ def _searchsorted_right(edges, v):
     return lo
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _bin(edges, v, e0, inv_de):
     """``np.searchsorted(edges, v, side='right')``: a guess from uniform spacing
     (``inv_de`` > 0; 0 = not uniform) corrected against the edges themselves."""
@@ -67,7 +67,7 @@ def _bin(edges, v, e0, inv_de):
     return i
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de):
     """Add one sample of wheel ``w`` for members ``b0 .. b0+L-1``: tyre load, body
     acceleration, travel and damper velocity are ``src[t, rows[q, w], j]`` (lane j).
@@ -101,7 +101,7 @@ def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e
         hist[w, b0 + j, _bin(edges, src[t, rv, j], e0, inv_de)] += 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges, e0, inv_de):
     """Ride accumulator over arrays (T, nw, B) (:meth:`models.metrics.RideAccumulator.add`):
     the per-sample rule of the stepping core's loop, :func:`_acc_lanes`."""
@@ -186,7 +186,7 @@ _DP1, _DP2, _DP3 = 7.85398125648498535156e-1, 3.77489470793079817668e-8, 2.69515
 _FOPI = 1.27323954473516268615
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _atan_lanes(xin, out, L):
     """``out[j] = atan(xin[j])`` (Cephes atan, branch-free)."""
     for j in range(L):
@@ -207,7 +207,7 @@ def _atan_lanes(xin, out, L):
         out[j] = -r if x0 < 0.0 else r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _sin_lanes(xin, out, L):
     """``out[j] = sin(xin[j])`` for |x| < 2**30 (Cephes sin, branch-free)."""
     for j in range(L):
@@ -238,7 +238,7 @@ _LG7 = 1.479819860511658591e-01
 _LN2_HI, _LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _asinh_lanes(xin, out, ib, fb, L):
     """``out[j] = asinh(xin[j])`` for j < L, in a loop the compiler vectorises.
 
@@ -273,7 +273,7 @@ def _asinh_lanes(xin, out, ib, fb, L):
         out[j] = r if xin[j] >= 0.0 else -r
 
 
-@njit(cache=True, fastmath={"contract"})
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def _block(b0, b1, x, U, k0, T, n_blocks,
                Mr, Mc, Mv, Md, dense_m,
                Vr, Vc, Vv, Ar, Ac, Av,
@@ -447,7 +447,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
     return bad
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def step_chunk(x, U, k0, T, n_blocks,
                Mr, Mc, Mv, Md, dense_m,
                Vr, Vc, Vv, Ar, Ac, Av,
