@@ -1,13 +1,18 @@
 """The nightly runner: every job file in a folder, each result once (``damperopt nightly``).
 
-* every ``*.yaml``, ``*.yml`` and ``*.json`` in ``jobs_dir`` (sorted; not recursive) is a job;
+* every ``*.yaml``, ``*.yml`` and ``*.json`` in ``jobs_dir`` (sorted; not recursive) is a job,
+  except a document the vehicle schema describes (top-level keys of a vehicle file, with
+  ``front`` or ``rear``) or a scenario file (a registered scenario ``kind``): those are
+  skipped with a note, never run or reported invalid;
 * a job whose spec hash already has a result anywhere under ``results/<date>/`` is
   skipped (the result is a pure function of the spec and the package version);
 * each job is written to ``results/<YYYY-MM-DD>/<job-name>/`` through a temporary
   folder renamed into place, so a killed run leaves no half-written result, and a new
   run resumes where it stopped (finished jobs are found by their hash);
 * ``results/<YYYY-MM-DD>/index.json`` and ``index.md`` list every job file with its
-  status (``succeeded``, ``skipped``, ``failed``, ``invalid``), rewritten after each job.
+  status (``succeeded``, ``skipped``, ``failed``, ``invalid``), rewritten after each job; a
+  second run on the same date appends to the day's index (``runs``, each entry's ``run``),
+  and ``summary`` counts the latest run.
 
 Jobs run in this process through the :class:`~damperopt.api.service.runner.JobRunner`
 the caller hands in; ``result.json`` is written by
@@ -69,31 +74,60 @@ def known_results(results: Path) -> dict[str, str]:
     return {h: p for h, (_, p) in out.items()}
 
 
+def not_a_job(doc: Any) -> str | None:
+    """Why a document in the jobs folder is not a job, by schema (None: treat it as a job).
+
+    A vehicle file (its top-level keys are the vehicle schema's, with ``front`` or ``rear``)
+    or a scenario file (a registered scenario ``kind``) is not a job; anything else is
+    handed to the runner, which reports it invalid if it is a broken job.
+    """
+    if not isinstance(doc, dict):
+        return None
+    from damperopt.models.scenario_registry import SPECS
+    from damperopt.models.vehicle import Vehicle
+
+    keys = set(doc)
+    if keys & {"front", "rear"} and keys <= set(Vehicle.model_fields):
+        return "a vehicle file (vehicle schema), not a job: skipped; a job names it with vehicle_file"
+    if isinstance(doc.get("kind"), str) and doc["kind"] in SPECS:
+        return f"a scenario file (kind {doc['kind']}), not a job: skipped; a job lists it under scenarios"
+    return None
+
+
 def index_markdown(index: dict) -> str:
-    """``index.md``: the run's jobs as a Markdown table."""
-    s = index["summary"]
-    lines = [f"# Nightly run {index['date']}", "",
-             f"Jobs from `{index['jobs_dir']}`: {s['succeeded']} succeeded, {s['skipped']} skipped "
-             f"(result already present), {s['failed']} failed, {s['invalid']} invalid.", "",
-             "| job file | name | status | objective change | evaluations | elapsed [s] | result / error |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    """``index.md``: the day's runs and their jobs as a Markdown table."""
+    runs = index.get("runs") or [{"run": 1, "jobs_dir": index["jobs_dir"], "started_at": index.get("started_at"),
+                                  "summary": index["summary"]}]
+    lines = [f"# Nightly run {index['date']}", ""]
+    for r in runs:
+        s = r.get("summary") or {k: 0 for k in STATUSES}
+        lines.append(f"- run {r['run']} (started {r.get('started_at')}), jobs from `{r['jobs_dir']}`: "
+                     f"{s['succeeded']} succeeded, {s['skipped']} skipped (result already present or not a job "
+                     f"file), {s['failed']} failed, {s['invalid']} invalid.")
+    lines += ["", "| run | job file | name | status | objective change | evaluations | elapsed [s] | "
+                  "result / error |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for e in index["jobs"]:
         oc = e.get("objective_change")
         change = "" if oc is None else f"{oc:+.1%}"
-        detail = e.get("error") or (f"[{e['result']}](../{e['result']}/result.json)" if e.get("result") else "")
+        detail = e.get("error") or (f"[{e['result']}](../{e['result']}/result.json)" if e.get("result")
+                                    else e.get("reason") or "")
         detail = str(detail).replace("|", "\\|").replace("\n", " ")
         el = e.get("elapsed_s")
-        lines.append(f"| {e['file']} | {e.get('name') or ''} | {e['status']} | {change} | "
+        lines.append(f"| {e.get('run', 1)} | {e['file']} | {e.get('name') or ''} | {e['status']} | {change} | "
                      f"{e.get('evaluations') if e.get('evaluations') is not None else ''} | "
                      f"{'' if el is None else f'{el:.1f}'} | {detail} |")
     return "\n".join(lines) + "\n"
 
 
 def _write_index(day_dir: Path, index: dict) -> None:
+    run = index["runs"][-1]
     counts = {k: 0 for k in STATUSES}
     for e in index["jobs"]:
-        counts[e["status"]] += 1
-    index["summary"] = counts
+        if e.get("run") == run["run"]:
+            counts[e["status"]] += 1
+    index["summary"] = run["summary"] = counts
+    run["finished_at"] = index["finished_at"]
     write_json_atomic(day_dir / "index.json", index)
     write_text_atomic(day_dir / "index.md", index_markdown(index))
 
@@ -156,18 +190,28 @@ def run_nightly(jobs_dir: Path, results: Path, runner: JobRunner, *, date: str |
             raise InputError(f"{day_dir}: another nightly run is writing here; wait for it to finish") from None
         for stale in day_dir.glob(".tmp-*"):  # left by an interrupted run
             shutil.rmtree(stale, ignore_errors=True)
-        index: dict[str, Any] = {"date": date, "jobs_dir": str(jobs_dir),
-                                 "started_at": dt.datetime.now(dt.timezone.utc).isoformat(),
-                                 "finished_at": None, "jobs": []}
+        earlier, runs = _day_index(day_dir)
+        started = dt.datetime.now(dt.timezone.utc).isoformat()
+        k = len(runs) + 1
+        runs.append({"run": k, "jobs_dir": str(jobs_dir), "started_at": started, "finished_at": None, "summary": None})
+        index: dict[str, Any] = {"date": date, "jobs_dir": str(jobs_dir), "started_at": started,
+                                 "finished_at": None, "jobs": earlier, "runs": runs}
         known = known_results(results)
         names: dict[str, str] = {}
         for i, path in enumerate(files, 1):
             tag = f"[{i}/{len(files)}]"
-            entry: dict[str, Any] = {"file": path.name, "name": None, "status": "invalid", "spec_hash": None,
+            entry: dict[str, Any] = {"run": k, "file": path.name, "name": None, "status": "invalid", "spec_hash": None,
                                      "result": None}
             index["jobs"].append(entry)
             try:
-                job = runner.parse(load_document(path), base_dir=path.resolve().parent)
+                document = load_document(path)
+                why = not_a_job(document)
+                if why:
+                    entry.update(status="skipped", reason=why)
+                    say(f"{tag} {path.name}: {why}")
+                    _write_index(day_dir, index)
+                    continue
+                job = runner.parse(document, base_dir=path.resolve().parent)
                 name = safe_name(job.name, f"{path.name}: name")
                 if name in names:
                     raise InputError(f"{path.name}: name = {name!r}: already used by {names[name]}; job names must "
@@ -193,6 +237,20 @@ def run_nightly(jobs_dir: Path, results: Path, runner: JobRunner, *, date: str |
         index["finished_at"] = dt.datetime.now(dt.timezone.utc).isoformat()
         _write_index(day_dir, index)
     return index
+
+
+def _day_index(day_dir: Path) -> tuple[list, list]:
+    """The entries and runs already in the day's ``index.json`` (a second run appends)."""
+    try:
+        old = json.loads((day_dir / "index.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return [], []
+    if not isinstance(old, dict) or not isinstance(old.get("jobs"), list):
+        return [], []
+    runs = old.get("runs") or [{"run": 1, "jobs_dir": old.get("jobs_dir"), "started_at": old.get("started_at"),
+                                "finished_at": old.get("finished_at"), "summary": old.get("summary")}]
+    jobs = [{**e, "run": e.get("run", 1)} for e in old["jobs"] if isinstance(e, dict)]
+    return jobs, list(runs)
 
 
 def _run_one(runner: JobRunner, job: Any, name: str, day_dir: Path, results: Path, entry: dict, known: dict,
