@@ -15,8 +15,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser("nightly", help="run every job file in a folder; skip specs that already have a result",
                        description="Run every job file (*.yaml, *.yml, *.json) in JOBS_DIR into "
                                    "RESULTS/<YYYY-MM-DD>/<job-name>/, skipping jobs whose spec hash already has a "
-                                   "result, and write RESULTS/<YYYY-MM-DD>/index.{json,md}. Resumable after an "
-                                   "interruption. Exit status 1 if any job failed.")
+                                   "result and, with a note, vehicle and scenario files (recognised by their "
+                                   "schema, not their name); write RESULTS/<YYYY-MM-DD>/index.{json,md}, appending "
+                                   "when the day already has one. Resumable after an interruption. Exit status 1 "
+                                   "if a job of this run failed or was invalid.")
     p.add_argument("jobs_dir", metavar="JOBS_DIR", type=Path)
     p.add_argument("--results", metavar="DIR", type=Path, default=Path("results"),
                    help="results folder (default results/)")
