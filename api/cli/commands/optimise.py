@@ -36,7 +36,7 @@ def format_windows(result: dict) -> str:
                 unit = units.get(k, "N s/m" if "speed" in k else "")
                 rows.append((axle, k, f"{v[0]:.4g}", f"{v[1]:.4g}", unit))
         for k, v in w.get("damping_ratio", {}).items():
-            rows.append((axle, f"zeta {k}", f"{v[0]:.3g}", f"{v[1]:.3g}", "-"))
+            rows.append((axle, f"zeta {k} (physical)", f"{v[0]:.3g}", f"{v[1]:.3g}", "-"))
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
     return "\n".join("  ".join(c.ljust(widths[i]) for i, c in enumerate(r)) for r in rows)
 
