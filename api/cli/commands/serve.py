@@ -18,6 +18,8 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="job slots in this process (0: API only)")
     p.add_argument("--results", metavar="DIR", type=Path, help="results folder (DAMPEROPT_RESULTS_DIR)")
     p.add_argument("--log-level", default="info", choices=("debug", "info", "warning", "error"))
+    p.add_argument("--insecure", action="store_true",
+                   help="allow a non-loopback --host without DAMPEROPT_API_TOKEN (warned at every start)")
     p.set_defaults(func=run)
 
 
@@ -27,5 +29,5 @@ def run(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     serve(load_settings(database_url=args.database, workers=args.workers, results_dir=args.results),
-          host=args.host, port=args.port, log_level=args.log_level)
+          host=args.host, port=args.port, log_level=args.log_level, insecure=args.insecure)
     return 0
