@@ -13,12 +13,15 @@ supervisor did when it started); ``result.json`` is written from what it returns
 by :func:`damperopt.api.service.jobspec.write_result`.
 
 Messages: ``{"progress": [done, total, message]}``, then exactly one of
-``{"ok": {"evaluations": n}}`` or ``{"error": {"code": ..., "message": ...}}``.
+``{"ok": {"evaluations": n}}`` or ``{"error": {"code": ..., "message": ...}}``; a disk or
+permission fault is ``code = "storage"`` with the path relative to the results root and
+the errno. The child's environment is minimal (``worker.child_environment``).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import signal
@@ -30,6 +33,9 @@ from pathlib import Path
 
 from damperopt.jsonio import dumps
 
+
+#: errno values that mean the disk or its permissions, reported as ``error.code = "storage"``.
+STORAGE_ERRNOS = frozenset({errno.EROFS, errno.ENOSPC, errno.EDQUOT, errno.EACCES, errno.EPERM, errno.EIO})
 
 JOB_NICENESS = 10
 """Added to the job process's niceness (Unix): the service stays responsive under load."""
@@ -59,6 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n-jobs", type=int, default=1)
     ap.add_argument("--backend", default="loky")
     ap.add_argument("--scheduler", default=None)
+    ap.add_argument("--results-root", type=Path, default=None,
+                    help="the results folder: storage errors name paths relative to it")
     args = ap.parse_args(argv)
 
     # the simulation yields the CPU to the API and the supervisor: a job may take
@@ -106,6 +114,16 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         send({"error": {"code": "invalid_job", "message": str(exc)}})
         return 3
+    except OSError as exc:
+        if exc.errno not in STORAGE_ERRNOS:
+            traceback.print_exc()
+            send({"error": {"code": "error", "message": f"{type(exc).__name__}: {exc}"}})
+            return 4
+        from damperopt.api.service.jobspec import storage_message
+
+        traceback.print_exc()
+        send({"error": {"code": "storage", "message": storage_message(exc, args.results_root or args.out.parent)}})
+        return 5
     except Exception as exc:  # noqa: BLE001 - reported to the supervisor, traceback to the log
         traceback.print_exc()
         code = "job_failed" if isinstance(exc, failures) else "error"

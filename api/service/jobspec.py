@@ -9,6 +9,7 @@ place, :func:`write_result`, whoever ran the job. JSON itself is :mod:`damperopt
 from __future__ import annotations
 
 import json
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ from damperopt.api.service.runner import JobRunner
 from damperopt.errors import InputError
 from damperopt.jsonio import finite, sha256_of, write_json_atomic
 
-__all__ = ["NAME_RE", "safe_name", "ValidatedJob", "validate_job", "request_hash", "write_result", "load_result"]
+__all__ = ["storage_message", "NAME_RE", "safe_name", "ValidatedJob", "validate_job", "request_hash", "write_result", "load_result"]
 
 NAME_RE = re.compile(r"[a-z0-9][a-z0-9._-]{0,63}")
 
@@ -48,14 +49,35 @@ class ValidatedJob:
     job: Any
 
 
-def validate_job(data: Any, runner: JobRunner, base_dir: Path | None = None) -> ValidatedJob:
-    """Parse a job document; raise :class:`InputError` naming the field if it is invalid."""
+def validate_job(data: Any, runner: JobRunner, base_dir: Path | None = None,
+                 limits: Mapping[str, float] | None = None) -> ValidatedJob:
+    """Parse a job document and check its cost against ``limits`` (:meth:`Settings.limits`).
+
+    Raises
+    ------
+    InputError
+        Naming the field if it is invalid, or the field driving the cost over a limit.
+    """
     if not isinstance(data, dict):
         raise InputError(f"job: expected a JSON object (a job document), got {type(data).__name__}")
     job = runner.parse(data, base_dir=base_dir)
     name = safe_name(job.name)
-    return ValidatedJob(name=name, spec_hash=runner.spec_hash(job), evaluations=int(runner.count_evaluations(job)),
-                        job=job)
+    evaluations = int(runner.count_evaluations(job))
+    if limits is not None:
+        if runner.check_cost is not None:
+            try:
+                runner.check_cost(job, limits)
+            except InputError as exc:  # name the limit as the server's setting
+                text = str(exc)
+                for k in limits:
+                    text = text.replace(f"({k})", f"(DAMPEROPT_{k.upper()})")
+                raise InputError(text, field=exc.field) from None
+        cap = limits.get("max_evaluations")
+        if cap is not None and evaluations > cap:
+            raise InputError(f"search: the job needs {evaluations} model evaluations; this server allows at most "
+                             f"{int(cap)} (DAMPEROPT_MAX_EVALUATIONS): use a coarser grid or fewer scenarios",
+                             field="search.max_evaluations")
+    return ValidatedJob(name=name, spec_hash=runner.spec_hash(job), evaluations=evaluations, job=job)
 
 
 def write_result(out_dir: Path, result: Mapping[str, Any] | Any) -> dict:
@@ -75,3 +97,15 @@ def load_result(result_dir: Path) -> dict:
     """The result document of a finished job folder, made strict (no NaN/inf)."""
     text = (Path(result_dir) / "result.json").read_text(encoding="utf-8")
     return finite(json.loads(text))
+
+
+def storage_message(exc: OSError, root: Path) -> str:
+    """``path: [Errno n] text`` with the path relative to the results root (never an absolute path)."""
+    name = exc.filename
+    shown = "?"
+    if name is not None:
+        try:
+            shown = Path(os.fsdecode(name)).resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            shown = Path(os.fsdecode(name)).name
+    return f"{shown}: [Errno {exc.errno}] {exc.strerror or exc}"

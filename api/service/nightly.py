@@ -35,6 +35,7 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any
 
+from damperopt.api.service.settings import default_limits
 from damperopt.api.service.jobspec import safe_name, write_result
 from damperopt.api.service.runner import JobRunner, ProgressFn
 from damperopt.errors import InputError
@@ -219,6 +220,8 @@ def run_nightly(jobs_dir: Path, results: Path, runner: JobRunner, *, date: str |
                 names[name] = path.name
                 entry["name"], entry["spec_hash"] = name, runner.spec_hash(job)
                 evaluations = int(runner.count_evaluations(job))
+                if runner.check_cost is not None:  # the CLI's limits: the defaults of the service's settings
+                    runner.check_cost(job, default_limits())
             except InputError as exc:
                 msg = str(exc) if str(exc).startswith(path.name) else f"{path.name}: {exc}"
                 entry["error"] = msg

@@ -4,8 +4,15 @@
 from __future__ import annotations
 
 from damperopt.api.service.runner import JobRunner
-from damperopt.optimizer.jobs import count_evaluations, parse_job, spec_hash
+from collections.abc import Mapping
+
+from damperopt.optimizer.jobs import JobLimits, check_cost, count_evaluations, parse_job, spec_hash
 from damperopt.optimizer.run import JobFailed, run_job
 
+
+def _check_cost(job, limits: Mapping[str, float]):
+    return check_cost(job, JobLimits(**dict(limits)))
+
+
 RUNNER = JobRunner(parse=parse_job, spec_hash=spec_hash, count_evaluations=count_evaluations, run=run_job,
-                   failures=(JobFailed,))
+                   failures=(JobFailed,), check_cost=_check_cost)

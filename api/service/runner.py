@@ -63,6 +63,12 @@ class JobRunner:
     entry_point : str or None
         ``"package.module:attribute"`` this runner was loaded from (set by
         :func:`load_runner`); needed to run it in a worker's child process.
+    check_cost : callable or None
+        ``check_cost(job, limits) -> cost``: the job's cost checked against ``limits``
+        (a mapping: ``max_evaluations``, ``max_simulation_steps``, ``max_road_samples``,
+        ``max_total_steps``, ``max_batch_bytes``); raises
+        :class:`~damperopt.errors.InputError` naming the field that drives the cost and
+        the limit. Without it only the evaluation count is checked.
     """
 
     parse: Callable[..., Any]
@@ -71,6 +77,7 @@ class JobRunner:
     run: RunFn
     failures: tuple[type[Exception], ...] = ()
     entry_point: str | None = None
+    check_cost: Callable[[Any, Mapping[str, float]], Any] | None = None
 
 
 def load_runner(entry_point: str) -> JobRunner:

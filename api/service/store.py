@@ -50,7 +50,7 @@ from damperopt.jsonio import canonical_json
 
 __all__ = [
     "JobStatus", "JobRecord", "Transition", "JobStore", "TRANSITIONS", "TERMINAL", "LIVE",
-    "CancelOutcome", "TransitionError",
+    "CancelOutcome", "TransitionError", "StoreUnavailable", "QueueFull", "storage_reason",
 ]
 
 
@@ -83,6 +83,49 @@ HELD = frozenset({S.RUNNING, S.CANCELLING})
 
 class TransitionError(RuntimeError):
     """A transition that :data:`TRANSITIONS` does not allow."""
+
+
+class StoreUnavailable(RuntimeError):
+    """The database cannot be used now (read-only, full, unreachable, busy): retry later.
+
+    The pool has been reset, so the next call opens fresh connections and succeeds
+    as soon as the fault clears. ``reason`` says what it is, in a few words.
+    """
+
+    def __init__(self, reason: str, detail: str = ""):
+        super().__init__(f"job store unavailable: {reason}" + (f" ({detail})" if detail else ""))
+        self.reason = reason
+
+
+#: Database error texts (SQLite's, PostgreSQL's) and what they mean.
+_REASONS = (
+    ("readonly", "the database is read-only"),
+    ("read-only", "the database is read-only"),
+    ("disk is full", "the disk is full"),
+    ("no space", "the disk is full"),
+    ("disk i/o", "disk I/O error"),
+    ("unable to open", "the database cannot be opened"),
+    ("locked", "the database is busy"),
+    ("connection", "the database is unreachable"),
+    ("server closed", "the database is unreachable"),
+    ("terminating", "the database is unreachable"),
+)
+
+
+def storage_reason(exc: BaseException) -> str | None:
+    """What a database error means for its availability (``None``: not an availability fault)."""
+    if isinstance(exc, sa.exc.IntegrityError):
+        return None
+    if not isinstance(exc, (sa.exc.OperationalError, sa.exc.InterfaceError, sa.exc.DatabaseError)):
+        return None
+    text = str(getattr(exc, "orig", exc)).lower()
+    for key, reason in _REASONS:
+        if key in text:
+            return reason
+    if isinstance(exc, (sa.exc.OperationalError, sa.exc.InterfaceError)) or getattr(exc, "connection_invalidated",
+                                                                                      False):
+        return "the database failed"
+    return None
 
 
 class CancelOutcome(str, enum.Enum):
@@ -204,6 +247,14 @@ class Transition:
     at: float
 
 
+class QueueFull(RuntimeError):
+    """A submission beyond the queue limits (429)."""
+
+
+def _submitted(client: str | None) -> str:
+    return "submitted" if client is None else f"submitted by {client[:200]}"
+
+
 def new_worker_id() -> str:
     return f"{socket.gethostname()[:40]}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
 
@@ -285,11 +336,21 @@ class JobStore:
 
     @contextmanager
     def _tx(self, write: bool = True) -> Iterator[Connection]:
-        with self.engine.connect() as conn:
-            if self.dialect == "sqlite" and write:
-                conn = conn.execution_options(sqlite_begin="IMMEDIATE")
-            with conn.begin():
-                yield conn
+        """One transaction. A fault of the database itself (read-only, full, unreachable)
+        resets the pool and raises :class:`StoreUnavailable`: nothing is half-written, and the
+        next transaction starts on fresh connections (so the store heals once the fault clears)."""
+        try:
+            with self.engine.connect() as conn:
+                if self.dialect == "sqlite" and write:
+                    conn = conn.execution_options(sqlite_begin="IMMEDIATE")
+                with conn.begin():
+                    yield conn
+        except sa.exc.DBAPIError as exc:
+            reason = storage_reason(exc)
+            if reason is None:
+                raise
+            self.engine.dispose()  # connections that saw the fault are never reused
+            raise StoreUnavailable(reason, str(getattr(exc, "orig", exc))[:200]) from exc
 
     def _locked(self, conn: Connection, job_id: str) -> JobRecord | None:
         row = conn.execute(sa.select(jobs).where(jobs.c.id == job_id).with_for_update()).first()
@@ -313,8 +374,13 @@ class JobStore:
     # -- submission and queries ------------------------------------------------------
     def create_job(self, *, name: str, spec: dict, spec_hash: str, evaluations: int | None = None,
                    idempotency_key: str | None = None, request_hash: str | None = None,
-                   max_attempts: int = 3) -> tuple[JobRecord, bool]:
+                   max_attempts: int = 3, client: str | None = None,
+                   queue_limits: tuple[int, int] | None = None) -> tuple[JobRecord, bool]:
         """Insert a queued job, committed before this returns.
+
+        ``client`` (an address) is recorded with the submission; with ``queue_limits``
+        ``(total, per_client)`` a job beyond either count of queued jobs is refused with
+        :class:`QueueFull` (checked in the same transaction as the insert).
 
         Returns
         -------
@@ -339,6 +405,8 @@ class JobStore:
                                     "another request body; send the same body, or use a new key",
                                     field="Idempotency-Key")
                             return first, False
+                    if queue_limits is not None:
+                        self._check_queue(conn, client, *queue_limits)
                     now = self.clock()
                     job_id = uuid.uuid4().hex
                     conn.execute(sa.insert(jobs).values(
@@ -348,13 +416,26 @@ class JobStore:
                         progress_total=evaluations or 0, progress_message="queued", created_at=now, updated_at=now))
                     conn.execute(sa.insert(transitions).values(
                         job_id=job_id, from_status=None, to_status=S.QUEUED, attempt=0, worker_id=None,
-                        reason="submitted", at=now))
+                        reason=_submitted(client), at=now))
                     return JobRecord.from_row(conn.execute(sa.select(jobs).where(jobs.c.id == job_id)).first()), True
             except sa.exc.IntegrityError:
                 # PostgreSQL: another request inserted the same key between our read and write
                 if idempotency_key is None:
                     raise
         raise RuntimeError("could not create the job: idempotency key contention")
+
+    def _check_queue(self, conn: Connection, client: str | None, total: int, per_client: int) -> None:
+        n = conn.execute(sa.select(sa.func.count()).select_from(jobs).where(jobs.c.status == S.QUEUED)).scalar_one()
+        if n >= total:
+            raise QueueFull(f"the queue holds {n} jobs, the most this server takes (max_queued = {total}); "
+                            "retry once some have run")
+        if client is not None:
+            mine = conn.execute(sa.select(sa.func.count()).select_from(jobs).where(
+                jobs.c.status == S.QUEUED, jobs.c.id.in_(sa.select(transitions.c.job_id).where(
+                    transitions.c.from_status.is_(None), transitions.c.reason == _submitted(client))))).scalar_one()
+            if mine >= per_client:
+                raise QueueFull(f"client {client[:64]} has {mine} queued jobs, the most one client may have "
+                                f"(max_queued_per_client = {per_client}); retry once some have run")
 
     def get(self, job_id: str) -> JobRecord | None:
         with self._tx(write=False) as conn:
@@ -563,3 +644,21 @@ class JobStore:
     def ping(self) -> bool:
         with self._tx(write=False) as conn:
             return conn.execute(sa.text("SELECT 1")).scalar_one() == 1
+
+    def probe_write(self) -> None:
+        """Write and delete a row (one transaction): raises :class:`StoreUnavailable` if the
+        database cannot take a write now (read-only, full)."""
+        probe = f"probe-{uuid.uuid4().hex[:12]}"
+        with self._tx() as conn:
+            conn.execute(sa.insert(workers).values(id=probe, host="probe", pid=0, slots=0, started_at=0.0,
+                                                   heartbeat_at=0.0))
+            conn.execute(sa.delete(workers).where(workers.c.id == probe))
+
+    def queued(self, client: str | None = None) -> int:
+        """Queued jobs in total, or those submitted by ``client`` (as recorded at submission)."""
+        q = sa.select(sa.func.count()).select_from(jobs).where(jobs.c.status == S.QUEUED)
+        if client is not None:
+            q = q.where(jobs.c.id.in_(sa.select(transitions.c.job_id).where(
+                transitions.c.from_status.is_(None), transitions.c.reason == _submitted(client))))
+        with self._tx(write=False) as conn:
+            return int(conn.execute(q).scalar_one())

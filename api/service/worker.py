@@ -25,6 +25,7 @@ slots) and runs the reaper.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
@@ -38,13 +39,26 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from damperopt.api.service.jobspec import storage_message
 from damperopt.api.service.runner import JobRunner, default_runner, load_runner
 from damperopt.api.service.settings import Settings
-from damperopt.api.service.store import JobRecord, JobStatus, JobStore, new_worker_id
+from damperopt.api.service.store import JobRecord, JobStatus, JobStore, StoreUnavailable, new_worker_id
 from damperopt.errors import InputError
 from damperopt.jsonio import fsync_dir
 
 log = logging.getLogger("damperopt.worker")
+
+#: Environment variables a job child inherits (nothing else: never the API token or the
+#: database URL, which may hold a password).
+CHILD_ENV = ("PATH", "HOME", "USER", "LOGNAME", "LANG", "LANGUAGE", "TZ", "TMPDIR", "PYTHONPATH", "PYTHONHASHSEED",
+             "VIRTUAL_ENV", "SYSTEMROOT")
+CHILD_ENV_PREFIXES = ("LC_", "OMP_", "MKL_", "OPENBLAS_", "NUMBA_", "NUMEXPR_", "JOBLIB_", "LOKY_", "DASK_")
+
+
+def child_environment(env: dict | None = None) -> dict[str, str]:
+    """The minimal environment of a job child, taken from ``env`` (default: this process's)."""
+    env = dict(os.environ if env is None else env)
+    return {k: v for k, v in env.items() if k in CHILD_ENV or k.startswith(CHILD_ENV_PREFIXES)}
 
 
 @dataclass
@@ -55,6 +69,7 @@ class _Attempt:
     progress: tuple[int, int, str] | None = None
     progress_dirty: bool = False
     verdict: dict | None = None
+    kept: Path | None = None
     lock: threading.Lock = field(default_factory=threading.Lock)
 
 
@@ -89,7 +104,8 @@ class Supervisor:
         start, and the child resolves the same entry point. Tests of this machinery
         pass a stand-in.
     env : mapping, optional
-        Environment of the child processes (default: this process's).
+        Environment the child processes' minimal environment is taken from
+        (:func:`child_environment`; default: this process's).
     """
 
     def __init__(self, store: JobStore, settings: Settings, slots: int | None = None,
@@ -102,7 +118,7 @@ class Supervisor:
             raise InputError("job runner: a worker runs jobs in child processes and needs a runner loaded from "
                              "an entry point 'package.module:attribute' (load_runner)", field="runner")
         self.runner = load_runner(runner.entry_point)  # the child will resolve exactly this
-        self.env = dict(os.environ if env is None else env)
+        self.env = child_environment(env)
         self.worker_id = new_worker_id()
         self.results_dir = Path(settings.results_dir).resolve()
         self._stop = threading.Event()
@@ -163,19 +179,69 @@ class Supervisor:
                 log.warning("job %s: lease expired -> %s", job.id, job.status.value)
             self._stop.wait(period)
 
+    def can_run(self) -> str | None:
+        """Why no job should be claimed now (the results folder cannot be written, or its disk
+        is nearly full: a job's completion could not be recorded), or ``None``."""
+        probe = self.results_dir / f".probe-{self.worker_id}"
+        try:
+            self.results_dir.mkdir(parents=True, exist_ok=True)
+            with open(probe, "wb") as f:
+                f.write(b"x")
+                f.flush()
+                os.fsync(f.fileno())
+            probe.unlink()
+            free = shutil.disk_usage(self.results_dir).free
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                probe.unlink(missing_ok=True)
+            return f"results folder: {storage_message(exc, self.results_dir)}"
+        if free < self.settings.min_free_bytes:
+            return (f"results folder: {free} bytes free, below DAMPEROPT_MIN_FREE_BYTES = "
+                    f"{self.settings.min_free_bytes}")
+        return None
+
     def _slot(self, index: int) -> None:
+        waiting = None
         while not self._stop.is_set():
+            why = self.can_run()
+            if why is not None:
+                if why != waiting:
+                    log.warning("worker %s: not claiming jobs: %s", self.worker_id, why)
+                waiting = why
+                self._stop.wait(max(self.settings.poll_s, 1.0))
+                continue
+            waiting = None
             job = self._safe(self.store.claim, self.worker_id, self.settings.lease_s)
             if job is None:
                 self._stop.wait(self.settings.poll_s)
                 continue
             try:
                 self._run_attempt(index, job)
+            except OSError as exc:  # the results folder: unwritable, full
+                log.error("job %s: storage error: %s", job.id, exc)
+                self._record(self.store.fail, job.id, job.attempt, self.worker_id, "storage",
+                             storage_message(exc, self.results_dir))
             except Exception:  # noqa: BLE001
                 log.exception("job %s: supervisor error", job.id)
-                self._safe(self.store.release, job.id, job.attempt, self.worker_id, "supervisor error")
+                self._record(self.store.release, job.id, job.attempt, self.worker_id, "supervisor error")
             finally:
                 self._active.pop(index, None)
+
+    def _record(self, fn, *args, **kwargs):
+        """A verdict the store must get: retried while the store is unavailable (read-only, full),
+        until it is recorded or the worker stops; what it is about (a finished result) is kept."""
+        delay = 0.2
+        while True:
+            try:
+                return fn(*args, **kwargs)
+            except StoreUnavailable as exc:
+                log.warning("worker %s: %s: %s; retrying", self.worker_id, getattr(fn, "__name__", fn), exc)
+            except Exception:  # noqa: BLE001
+                log.exception("worker %s: %s failed", self.worker_id, getattr(fn, "__name__", fn))
+                return None
+            if self._stop.wait(delay):
+                return None
+            delay = min(delay * 2, 5.0)
 
     # -- one attempt -------------------------------------------------------------------
     def _start_child(self, job: JobRecord, job_dir: Path) -> _Attempt:
@@ -187,6 +253,7 @@ class Supervisor:
         s = self.settings
         cmd = [sys.executable, "-m", "damperopt.api.service.job_child", "--job-id", job.id, "--attempt", str(n),
                "--spec", str(spec), "--out", str(tmp), "--runner", str(self.runner.entry_point),
+               "--results-root", str(self.results_dir),
                "--n-jobs", str(s.job_n_jobs), "--backend", s.backend]
         if s.scheduler:
             cmd += ["--scheduler", s.scheduler]
@@ -230,7 +297,7 @@ class Supervisor:
                     return
                 if now >= deadline:
                     kill_group(att.proc)
-                    st.fail(job.id, job.attempt, wid, "timeout",
+                    self._record(st.fail, job.id, job.attempt, wid, "timeout",
                             f"attempt {job.attempt} ran longer than DAMPEROPT_JOB_TIMEOUT_S = {s.job_timeout_s:g} s "
                             "and was stopped")
                     return
@@ -241,7 +308,7 @@ class Supervisor:
                         att.progress_dirty = False
                     try:
                         status = st.heartbeat(job.id, job.attempt, wid, s.lease_s, prog)
-                    except Exception:  # noqa: BLE001 - keep running; the lease covers short outages
+                    except Exception:  # noqa: BLE001 - keep running; the lease covers short outages (StoreUnavailable)
                         log.exception("job %s: heartbeat failed", job.id)
                         status = JobStatus.RUNNING
                     if status is None:
@@ -250,7 +317,7 @@ class Supervisor:
                         return
                     if status is JobStatus.CANCELLING:
                         kill_group(att.proc)
-                        st.mark_cancelled(job.id, job.attempt, wid)
+                        self._record(st.mark_cancelled, job.id, job.attempt, wid)
                         return
                 self._stop.wait(0.05)
             reader.join(5)
@@ -260,34 +327,47 @@ class Supervisor:
                 self._finish(job, att, job_dir)
             elif "error" in verdict:
                 err = verdict["error"]
-                st.fail(job.id, job.attempt, wid, str(err.get("code", "error")), str(err.get("message", "")))
+                self._record(st.fail, job.id, job.attempt, wid, str(err.get("code", "error")),
+                             str(err.get("message", "")))
             else:
                 how = f"signal {-rc}" if rc is not None and rc < 0 else f"status {rc}"
-                st.release(job.id, job.attempt, wid, f"job process {att.proc.pid} exited with {how} before finishing")
+                self._record(st.release, job.id, job.attempt, wid, f"job process {att.proc.pid} exited with {how} before finishing")
         finally:
             if att.proc.poll() is None:
                 kill_group(att.proc)
             if att.proc.stdout is not None:
                 att.proc.stdout.close()
-            shutil.rmtree(att.tmp, ignore_errors=True)
-            (job_dir / f".spec-attempt-{job.attempt}.json").unlink(missing_ok=True)
+            if att.kept != att.tmp:
+                shutil.rmtree(att.tmp, ignore_errors=True)
+            try:
+                (job_dir / f".spec-attempt-{job.attempt}.json").unlink(missing_ok=True)
+            except OSError:
+                pass
 
     def _finish(self, job: JobRecord, att: _Attempt, job_dir: Path) -> None:
         final = job_dir / f"attempt-{job.attempt}"
         stale = "completion not accepted (stale): attempt %d is no longer the job's current attempt"
-        if self.store.heartbeat(job.id, job.attempt, self.worker_id, self.settings.lease_s) is None:
+        if self._record(self.store.heartbeat, job.id, job.attempt, self.worker_id, self.settings.lease_s) is None:
             log.warning("job %s: " + stale, job.id, job.attempt)
             return
-        if final.exists():  # only a crashed earlier run of this very attempt can leave one
-            shutil.rmtree(final)
+        kept = final
         try:
+            if final.exists():  # only a crashed earlier run of this very attempt can leave one
+                shutil.rmtree(final)
             os.rename(att.tmp, final)
         except FileNotFoundError:  # a newer attempt finished and cleared what this one left
             log.warning("job %s: " + stale, job.id, job.attempt)
             return
-        fsync_dir(job_dir)
-        rel = final.relative_to(self.results_dir).as_posix()
-        done = self.store.complete(job.id, job.attempt, self.worker_id, rel)
+        except OSError as exc:  # the job folder became unwritable: the result stays where it was written
+            log.error("job %s: cannot move the result into place (%s); keeping it in %s", job.id,
+                      storage_message(exc, self.results_dir), att.tmp.name)
+            kept = att.tmp
+        try:
+            fsync_dir(job_dir)
+        except OSError as exc:
+            log.error("job %s: %s", job.id, storage_message(exc, self.results_dir))
+        rel = kept.relative_to(self.results_dir).as_posix()
+        done = self._record(self.store.complete, job.id, job.attempt, self.worker_id, rel)
         if done is None or done.status is not JobStatus.SUCCEEDED:
             # a newer attempt owns the job (or it was cancelled): this result is never used
             if done is None:
@@ -295,11 +375,12 @@ class Supervisor:
             else:
                 log.info("job %s attempt %d: %s before its result was accepted", job.id, job.attempt,
                          done.status.value)
-            shutil.rmtree(final, ignore_errors=True)
+            shutil.rmtree(kept, ignore_errors=True)
             return
+        att.kept = kept  # the caller's cleanup leaves a result kept in its temporary folder
         # what earlier (dead or stale) attempts left behind is never used: remove it
         for other in job_dir.iterdir():
-            if other.name == final.name or other.name.endswith(".log"):
+            if other.name == kept.name or other.name.endswith(".log"):
                 continue
             if other.is_dir():
                 shutil.rmtree(other, ignore_errors=True)

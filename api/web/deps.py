@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import math
+import re
 import secrets
 from typing import Annotated, Any
 
@@ -46,8 +48,39 @@ def require_token(request: Request, settings: SettingsDep) -> None:
         )
 
 
+#: Deepest nesting of arrays and objects a request body may have (deeper: 422, before parsing).
+MAX_JSON_DEPTH = 64
+_TOKENS = re.compile(rb'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def json_depth(raw: bytes) -> int:
+    """The deepest nesting of arrays and objects in JSON text (strings skipped), without parsing it."""
+    if raw.count(b"[") + raw.count(b"{") <= MAX_JSON_DEPTH:
+        return raw.count(b"[") + raw.count(b"{")
+    depth = deepest = 0
+    for m in _TOKENS.finditer(raw):
+        t = m.group()
+        if t in (b"[", b"{"):
+            depth += 1
+            deepest = max(deepest, depth)
+        elif t in (b"]", b"}"):
+            depth -= 1
+    return deepest
+
+
+def require_json(request: Request) -> None:
+    """``Content-Type: application/json`` on a request with a body (else 415): a form or a text
+    body, which a web page can send without a CORS preflight, is never taken for a job."""
+    ctype = request.headers.get("content-type", "")
+    if ctype.split(";", 1)[0].strip().lower() != "application/json":
+        raise HTTPException(status.HTTP_415_UNSUPPORTED_MEDIA_TYPE,
+                            detail=f"Content-Type = {ctype[:80]!r}: must be application/json")
+
+
 async def read_json_body(request: Request, settings: SettingsDep) -> Any:
-    """The request body parsed as JSON, at most ``max_body_bytes`` (else 413), else 422."""
+    """The request body parsed as JSON: ``Content-Type: application/json`` (else 415), at most
+    ``max_body_bytes`` (else 413), nested at most :data:`MAX_JSON_DEPTH` deep, else 422."""
+    require_json(request)
     limit = settings.max_body_bytes
     declared = request.headers.get("content-length")
     if declared is not None:
@@ -67,14 +100,26 @@ async def read_json_body(request: Request, settings: SettingsDep) -> Any:
     raw = b"".join(chunks)
     if not raw.strip():
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail="body: required; send a JSON job document")
+    if json_depth(raw) > MAX_JSON_DEPTH:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT,
+                            detail=f"body: nested deeper than {MAX_JSON_DEPTH} levels")
     try:
-        return json.loads(raw, parse_constant=_reject_constant)
+        return json.loads(raw, parse_constant=_reject_constant, parse_float=_finite_float)
+    except RecursionError:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail="body: nested too deep") from None
     except (ValueError, UnicodeDecodeError) as exc:
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, detail=f"body: not valid JSON: {exc}") from None
 
 
 def _reject_constant(name: str) -> Any:
     raise ValueError(f"{name} is not a JSON number; use a finite number")
+
+
+def _finite_float(text: str) -> float:
+    x = float(text)
+    if not math.isfinite(x):
+        raise ValueError(f"{text[:40]} overflows to infinity; use a finite number (at most about 1.8e308)")
+    return x
 
 
 JsonBody = Annotated[Any, Depends(read_json_body)]

@@ -91,9 +91,16 @@ class ErrorOut(BaseModel):
 
 
 class Health(BaseModel):
-    status: Literal["ok", "error"]
+    """``ok``: the store takes writes, the results disk has room and a worker is alive;
+    ``degraded``: the API answers but a job may not run or be recorded now (``reasons``);
+    ``down``: the job store cannot be read."""
+
+    status: Literal["ok", "degraded", "down"]
     database: str
-    workers: int
+    writable: bool
+    free_bytes: int | None = Field(description="free space of the results folder's disk [bytes]")
+    workers: int = Field(description="live worker slots (supervisors that beat within a lease)")
+    reasons: list[str] = Field(default_factory=list)
     version: str
 
 

@@ -90,7 +90,8 @@ def test_body_limits(job_doc, app_env):
     r = client.post("/v1/jobs", json=doc)
     assert r.status_code == 413 and "1 MiB" in r.json()["detail"]
     assert client.post("/v1/jobs", content=b"{not json", headers={"content-type": "application/json"}).status_code == 422
-    assert client.post("/v1/jobs", content=b"[1, 2]").status_code == 422
+    assert client.post("/v1/jobs", content=b"[1, 2]", headers={"content-type": "application/json"}).status_code == 422
+    assert client.post("/v1/jobs", content=b"[1, 2]").status_code == 415
     nan = client.post("/v1/jobs", content=b'{"name": NaN}', headers={"content-type": "application/json"})
     assert nan.status_code == 422 and "NaN" in nan.json()["detail"]
 
@@ -198,9 +199,12 @@ def test_token_auth(tmp_path):
 def test_health_and_openapi(app_env):
     client, store, _ = app_env
     h = client.get("/v1/health").json()
-    assert h["status"] == "ok" and h["database"] == "sqlite" and h["workers"] == 0
+    # no worker yet: the API answers, queued jobs would wait
+    assert h["status"] == "degraded" and h["database"] == "sqlite" and h["workers"] == 0
+    assert h["writable"] is True and h["free_bytes"] > 0 and h["reasons"] == ["no live worker: queued jobs wait"]
     store.worker_heartbeat("w1", 3)
-    assert client.get("/v1/health").json()["workers"] == 3
+    h = client.get("/v1/health").json()
+    assert h["workers"] == 3 and h["status"] == "ok" and h["reasons"] == []
     spec = client.get("/openapi.json").json()
     comps = spec["components"]["schemas"]
     assert {"JobCreate", "JobPublic", "JobList", "AnalyseRequest"} <= set(comps)

@@ -7,14 +7,13 @@ import shutil
 from pathlib import Path
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Header, HTTPException, Query, Response, status
+from fastapi import APIRouter, Header, HTTPException, Query, Request, Response, status
 from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 
 from damperopt.api.service.jobspec import load_result, request_hash, validate_job
 from damperopt.api.service.store import CancelOutcome, JobRecord, JobStatus, JobStore, TransitionError
 from damperopt.api.web.deps import JsonBody, RunnerDep, SettingsDep, StoreDep
 from damperopt.api.web.schemas import ErrorOut, JobList, JobPublic
-from damperopt.errors import InputError
 from damperopt.jsonio import finite
 from damperopt.optimizer.result import JobResult
 
@@ -24,10 +23,15 @@ NOT_FOUND = {404: {"model": ErrorOut, "description": "unknown job id"}}
 NOT_READY = {409: {"model": ErrorOut, "description": "the job has not succeeded (its status is given)"}}
 
 
+def _not_found(job_id: str) -> HTTPException:
+    shown = job_id if len(job_id) <= 64 else job_id[:32] + f"... ({len(job_id)} characters)"
+    return HTTPException(status.HTTP_404_NOT_FOUND, detail=f"job {shown!r} not found")
+
+
 def _job(store: JobStore, job_id: str) -> JobRecord:
     job = store.get(job_id) if len(job_id) <= 64 else None
     if job is None:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, detail=f"job {job_id!r} not found")
+        raise _not_found(job_id)
     return job
 
 
@@ -48,23 +52,26 @@ def _finished_dir(settings: SettingsDep, store: JobStore, job_id: str) -> tuple[
     "", status_code=status.HTTP_202_ACCEPTED, response_model=JobPublic,
     summary="Submit a job (queued; committed to the store before the answer)",
     responses={413: {"model": ErrorOut, "description": "body over 1 MiB"},
-               422: {"model": ErrorOut, "description": "invalid job, too many evaluations, or an "
-                                                       "Idempotency-Key reused with another body"}},
+               415: {"model": ErrorOut, "description": "Content-Type is not application/json"},
+               422: {"model": ErrorOut, "description": "invalid job, a cost over the server's limits (the "
+                                                       "message names the field driving it), or an "
+                                                       "Idempotency-Key reused with another body"},
+               429: {"model": ErrorOut, "description": "the queue is full (in total or for this client)"},
+               503: {"model": ErrorOut, "description": "the job store cannot take a write now (Retry-After)"}},
     openapi_extra={"requestBody": {"required": True, "content": {"application/json": {
         "schema": {"$ref": "#/components/schemas/JobCreate"}}}}},
 )
-def submit_job(body: JsonBody, store: StoreDep, settings: SettingsDep, runner: RunnerDep, response: Response,
+def submit_job(body: JsonBody, store: StoreDep, settings: SettingsDep, runner: RunnerDep, request: Request,
+               response: Response,
                idempotency_key: Annotated[str | None, Header(max_length=255)] = None) -> JobPublic:
-    checked = validate_job(body, runner)
-    if checked.evaluations > settings.max_evaluations:
-        raise InputError(
-            f"search: the job needs {checked.evaluations} model evaluations; this server allows at most "
-            f"{settings.max_evaluations} (DAMPEROPT_MAX_EVALUATIONS): use a coarser grid or fewer scenarios",
-            field="search.max_evaluations")
+    # the cost limits are the server's settings (DAMPEROPT_MAX_*), named in the message
+    checked = validate_job(body, runner, limits=settings.limits())
+    client = request.client.host if request.client else None
     job, created = store.create_job(
         name=checked.name, spec=body, spec_hash=checked.spec_hash, evaluations=checked.evaluations,
         idempotency_key=idempotency_key, request_hash=request_hash(body) if idempotency_key else None,
-        max_attempts=settings.max_attempts)
+        max_attempts=settings.max_attempts, client=client,
+        queue_limits=(settings.max_queued, settings.max_queued_per_client))
     response.headers["Location"] = f"/v1/jobs/{job.id}"
     if not created:
         response.headers["Idempotent-Replayed"] = "true"
@@ -90,7 +97,7 @@ def get_job(job_id: str, store: StoreDep) -> JobPublic:
 def cancel_job(job_id: str, store: StoreDep, response: Response):
     got = store.request_cancel(job_id) if len(job_id) <= 64 else None
     if got is None:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, detail=f"job {job_id!r} not found")
+        raise _not_found(job_id)
     outcome, job = got
     if outcome is CancelOutcome.FINISHED:
         return JSONResponse(status_code=status.HTTP_409_CONFLICT, content={
@@ -108,7 +115,7 @@ def delete_job(job_id: str, store: StoreDep, settings: SettingsDep) -> Response:
     except TransitionError as exc:
         raise HTTPException(status.HTTP_409_CONFLICT, detail=str(exc)) from None
     if job is None:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, detail=f"job {job_id!r} not found")
+        raise _not_found(job_id)
     shutil.rmtree(settings.results_dir / "jobs" / job.id, ignore_errors=True)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 

@@ -66,7 +66,7 @@ def _doc(model: type[BaseModel], summary: str):
     return dict(
         summary=summary,
         responses={200: {"content": {"application/json": {"schema": {"type": "object"}}}},
-                   413: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+                   413: {"model": ErrorOut}, 415: {"model": ErrorOut}, 422: {"model": ErrorOut}},
         openapi_extra={"requestBody": {"required": True, "content": {"application/json": {
             "schema": model.model_json_schema()}}}},
     )
