@@ -80,3 +80,13 @@ def test_a_slid_skidpad_exits_1_with_the_reason(tmp_path, capsys):
     assert main(["simulate", str(VEHICLE), str(p), "--model", "full"]) == 1
     captured = capsys.readouterr()
     assert "slid: True" in captured.out and "the car slid: the tyres cannot give the axle forces" in captured.err
+
+
+def test_help_names_every_model_and_kind(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "--help"])
+    assert exc.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for kind, model in CASES:
+        assert kind in text and model in text
+    assert "examples/scenarios/" in text
