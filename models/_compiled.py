@@ -50,29 +50,11 @@ def _searchsorted_right(edges, v):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _bin(edges, v, e0, inv_de):
-    """``np.searchsorted(edges, v, side='right')``: a guess from uniform spacing
-    (``inv_de`` > 0; 0 = not uniform) corrected against the edges themselves."""
-    ne = edges.size
-    if inv_de <= 0.0 or not abs(v) < math.inf:
-        return _searchsorted_right(edges, v)
-    g = (v - e0) * inv_de + 1.0
-    g = g if g >= 0.0 else 0.0
-    g = g if g <= ne else float(ne)
-    i = int(g)
-    while i > 0 and edges[i - 1] > v:
-        i -= 1
-    while i < ne and edges[i] <= v:
-        i += 1
-    return i
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de):
+def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de, bins):
     """Add one sample of wheel ``w`` for members ``b0 .. b0+L-1``: tyre load, body
     acceleration, travel and damper velocity are ``src[t, rows[q, w], j]`` (lane j).
     One loop per quantity (distinct arrays: the loops vectorise); plain indexing (a
-    slice would cost a reference count)."""
+    slice would cost a reference count). ``bins``: int64 scratch of length >= L."""
     rf, ra, rtr, rv = rows[0, w], rows[1, w], rows[2, w], rows[3, w]
     for j in range(L):
         b = b0 + j
@@ -97,8 +79,24 @@ def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e
         s[3, w, b] += v
         ss[3, w, b] += v * v
         lift[w, b] += 1.0 if src[t, rf, j] <= 0.0 else 0.0
+    ne = edges.size
+    if inv_de > 0.0:
+        # uniform edges: the guess is within one bin (the edges are rounded by far less
+        # than a bin), corrected against the edges themselves, in a loop that vectorises
+        for j in range(L):
+            v = src[t, rv, j]
+            g = (v - e0) * inv_de + 1.0
+            g = g if g >= 0.0 else 0.0
+            g = g if g <= ne else float(ne)
+            i = int(g)
+            i = i - 1 if (i > 0 and edges[max(i - 1, 0)] > v) else i
+            i = i + 1 if (i < ne and edges[min(i, ne - 1)] <= v) else i
+            bins[j] = ne if v != v else i
+    else:
+        for j in range(L):
+            bins[j] = _searchsorted_right(edges, src[t, rv, j])
     for j in range(L):
-        hist[w, b0 + j, _bin(edges, src[t, rv, j], e0, inv_de)] += 1.0
+        hist[w, b0 + j, bins[j]] += 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -108,6 +106,7 @@ def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges
     T, nw, B = fz.shape
     src = np.empty((1, 4 * nw, B))
     rows = np.arange(4 * nw).reshape(4, nw)
+    bins = np.empty(B, np.int64)
     for t in range(T):
         for w in range(nw):
             for b in range(B):
@@ -116,7 +115,7 @@ def accumulate_ride(fz, acc, travel, vel, static, s, ss, lift, peak, hist, edges
                 src[0, 2 * nw + w, b] = travel[t, w, b]
                 src[0, 3 * nw + w, b] = vel[t, w, b]
         for w in range(nw):
-            _acc_lanes(w, 0, B, src, 0, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de)
+            _acc_lanes(w, 0, B, src, 0, rows, static, s, ss, lift, peak, hist, edges, e0, inv_de, bins)
 
 
 @njit(cache=True)
@@ -311,6 +310,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
     fzp = np.empty(L)
     ua = np.empty(L)
     ib = np.empty(L, np.int64)
+    bins = np.empty(L, np.int64)
     fb = ib.view(np.float64)
     for i in range(n):
         for j in range(L):
@@ -428,7 +428,8 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                         Y[t, o, b0 + j] = y[o, j]
             if acc_on and k >= acc_from:
                 for w in range(nw):
-                    _acc_lanes(w, b0, L, y3, 0, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de)
+                    _acc_lanes(w, b0, L, y3, 0, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
+                               bins)
         # the step
         if dense_m:
             np.dot(Md, ze[:K], xn)
