@@ -88,6 +88,8 @@ class StepSteer(_Steer):
     ramp_time: float = Field(0.1, gt=0, le=0.5)
     duration: float = Field(3.0, gt=0)
     limits: dict | None = None
+    spin_sideslip: float = Field(15.0, gt=0, le=90, allow_inf_nan=False,
+                                 description="body sideslip beyond which the car counts as spun [deg]")
 
 
 class RampSteer(_Steer):
@@ -95,6 +97,8 @@ class RampSteer(_Steer):
     steering_wheel_rate: float = Field(gt=0, allow_inf_nan=False, description="[deg/s]")
     duration: float = Field(4.0, gt=0)
     limits: dict | None = None
+    spin_sideslip: float = Field(15.0, gt=0, le=90, allow_inf_nan=False,
+                                 description="body sideslip beyond which the car counts as spun [deg]")
 
 
 class PulseSteer(_Steer):
@@ -464,7 +468,7 @@ def step_steer(vehicles, spec, keep_traces: bool = False) -> list:
     steer_rate = np.radians(np.diff(swa)) / h / ratio[0]
     t = np.arange(steps + 1) * h
     rv = _road_velocity(spec.road, spec.speed, t, float(vs[0].wheelbase)) if spec.road else None
-    keep = ("lateral_acceleration", "yaw_rate", "roll_angle", "roll_rate", "road_wheel_angle") \
+    keep = ("lateral_acceleration", "yaw_rate", "roll_angle", "roll_rate", "road_wheel_angle", "lateral_velocity") \
         + tuple(f"fz_{w}" for w in WHEELS) + tuple(f"damper_velocity_{w}" for w in WHEELS)
     k_start = int(round(max(spec.duration - 0.5, spec.delay) / h)) if spec.kind in ("step_steer", "ramp_steer") \
         else int(round(spec.delay / h))
@@ -479,9 +483,13 @@ def step_steer(vehicles, spec, keep_traces: bool = False) -> list:
         resp = {"yaw_rate": run.outputs["yaw_rate"][:, b],
                 "lateral_acceleration": run.outputs["lateral_acceleration"][:, b]}
         if spec.kind in ("step_steer", "ramp_steer"):
-            iso = iso7401.step_steer_metrics(tt, sw_deg[:, b], resp, spec.limits)
-            roll = iso7401.step_response_metrics(tt, run.outputs["roll_angle"][:, b], iso["t0"])
-            iso["roll_angle"] = roll
+            t0 = iso7401.time_origin(tt, sw_deg[:, b])
+            state = iso7401.limit_state(tt, t0, spec.speed, resp["yaw_rate"], resp["lateral_acceleration"],
+                                        run.outputs["lateral_velocity"][:, b],
+                                        spin_sideslip=float(np.radians(spec.spin_sideslip)))
+            iso = iso7401.step_steer_metrics(tt, sw_deg[:, b], resp, spec.limits, state=state)
+            iso["roll_angle"] = (iso7401.step_response_metrics(tt, run.outputs["roll_angle"][:, b], iso["t0"])
+                                 if state["steady"] else dict(iso7401.NO_STEADY_STATE))
             iso["roll_rate_peak"] = float(np.max(np.abs(run.outputs["roll_rate"][:, b])))
             iso["passes"] = bool(iso["yaw_rate"]["passes"] and iso["lateral_acceleration"]["passes"])
             m["iso7401"] = iso

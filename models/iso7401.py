@@ -12,6 +12,9 @@ Step steer (spec/scenarios.md), for a response y(t) (yaw rate, lateral accelerat
 - ``overshoot`` [-]: (peak - steady) / steady at that first peak;
 - ``settling_time``: from t0 until y stays within +-10 % of steady state.
 
+A response with no steady state, or a car that spun (:func:`limit_state`), gets no
+numbers at all: ``steady_state`` is None and the run is reported as such.
+
 Crossing instants are interpolated linearly between samples. Default acceptance
 limits :data:`MILLIKEN_LIMITS` (as quoted in the URE05e study): yaw overshoot <= 15 %,
 yaw response <= 0.2 s, yaw settling <= 0.7 s; lateral acceleration response <= 0.4 s,
@@ -157,8 +160,74 @@ def step_response_metrics(t, y, t0: float, steady_window: float = 0.5, band: flo
     }
 
 
+#: Sideslip beyond which a step steer counts as a spin [rad] (15 deg). A Formula
+#: Student car at its limit runs 3-6 deg of body sideslip; far beyond ~10 deg a driver
+#: no longer recovers it with the steering alone, and the full car's small-angle tyre
+#: kinematics stop being valid. An engineering threshold, not a standard: a scenario
+#: can set its own (``spin_sideslip``).
+SPIN_SIDESLIP = float(np.radians(15.0))
+
+#: A steady state needs the sideslip rate to vanish: |a_y - u r| within this share of
+#: |a_y| over the steady window (a_y = dv_y/dt + u r in body axes) [-].
+STEADY_SLIP_RATE_BAND = 0.05
+
+
+def limit_state(t, t0: float, speed: float, yaw_rate, lateral_acceleration, lateral_velocity,
+                steady_window: float = 0.5, spin_sideslip: float = SPIN_SIDESLIP) -> dict:
+    """Did the car spin, and does its response reach a steady state at all?
+
+    Parameters
+    ----------
+    t : array_like (nt,)
+        [s]
+    t0 : float
+        Time origin of the steering input [s].
+    speed : float
+        Forward speed u [m/s].
+    yaw_rate, lateral_acceleration, lateral_velocity : array_like (nt,)
+        r [rad/s], a_y [m/s^2] (body axes, a_y = dv_y/dt + u r), v_y [m/s].
+    steady_window : float
+        The window at the end of the run where a steady state is looked for [s].
+    spin_sideslip : float
+        Body sideslip beyond which the car counts as spun [rad].
+
+    Returns
+    -------
+    dict
+        ``spun`` (bool), ``sideslip_peak`` [rad] = max |atan(v_y / u)| after t0,
+        ``steady`` (bool): no spin, a finite record, and in the steady window
+        |a_y - u r| <= :data:`STEADY_SLIP_RATE_BAND` |a_y| (the sideslip no longer
+        grows) with r and a_y of one sign; ``reason`` (str or None) saying why not.
+    """
+    t = np.asarray(t, float)
+    r, ay, vy = (np.asarray(a, float) for a in (yaw_rate, lateral_acceleration, lateral_velocity))
+    after = t >= t0
+    if not (np.all(np.isfinite(r[after])) and np.all(np.isfinite(ay[after])) and np.all(np.isfinite(vy[after]))):
+        return {"spun": False, "sideslip_peak": None, "steady": False,
+                "reason": "the response is not finite: no steady state"}
+    beta = np.arctan2(vy[after], speed)
+    beta_peak = float(np.max(np.abs(beta))) if beta.size else 0.0
+    if beta_peak > spin_sideslip:
+        return {"spun": True, "sideslip_peak": beta_peak, "steady": False,
+                "reason": (f"the car spun: body sideslip reached {np.degrees(beta_peak):.1f} deg "
+                           f"(spin threshold {np.degrees(spin_sideslip):.0f} deg)")}
+    tail = t >= t[-1] - steady_window + 1e-12
+    ay_ss, r_ss = float(np.mean(ay[tail])), float(np.mean(r[tail]))
+    slip_rate = float(np.mean(ay[tail] - speed * r[tail]))  # = u * d(beta)/dt, small angles
+    if ay_ss == 0.0 or np.sign(ay_ss) != np.sign(r_ss) or abs(slip_rate) > STEADY_SLIP_RATE_BAND * abs(ay_ss):
+        rate = float(np.degrees(slip_rate / speed))
+        return {"spun": False, "sideslip_peak": beta_peak, "steady": False,
+                "reason": (f"no steady state: in the last {steady_window:g} s the sideslip still changes by "
+                           f"{rate:.3g} deg/s (a_y = {ay_ss:.3g} m/s^2 against u r = {speed * r_ss:.3g} m/s^2)")}
+    return {"spun": False, "sideslip_peak": beta_peak, "steady": True, "reason": None}
+
+
+NO_STEADY_STATE = {"steady_state": None, "response_time": None, "peak_response_time": None, "peak": None,
+              "overshoot": None, "settling_time": None}
+
+
 def step_steer_metrics(t, steering_wheel_angle, responses: dict, limits: dict | None = None,
-                       steady_window: float = 0.5) -> dict:
+                       steady_window: float = 0.5, state: dict | None = None) -> dict:
     """Step-steer metrics of several responses with pass/fail against limits.
 
     Parameters
@@ -172,16 +241,27 @@ def step_steer_metrics(t, steering_wheel_angle, responses: dict, limits: dict | 
     limits : dict, optional
         Name -> {``response_time``, ``overshoot``, ``settling_time``} upper limits;
         default :data:`MILLIKEN_LIMITS`.
+    state : dict, optional
+        :func:`limit_state` of the run. A spun run, or one with no steady state, has
+        no ISO 7401 numbers: every response gets ``steady_state: None`` (and None
+        metrics) and ``passes: False``, and the result carries the reason.
 
     Returns
     -------
     dict
         Name -> metrics of :func:`step_response_metrics` plus ``passes`` (bool) and
-        ``limits``; ``t0`` [s].
+        ``limits``; ``t0`` [s]; with ``state``: ``spun``, ``steady``,
+        ``sideslip_peak`` [rad] and ``reason``.
     """
     limits = MILLIKEN_LIMITS if limits is None else limits
     t0 = time_origin(t, steering_wheel_angle)
-    out = {"t0": t0}
+    out: dict = {"t0": t0}
+    if state is not None:
+        out.update(state)
+        if not state["steady"]:
+            for name in responses:
+                out[name] = {**NO_STEADY_STATE, "passes": False, "limits": dict(limits.get(name, {}))}
+            return out
     for name, y in responses.items():
         m = step_response_metrics(t, y, t0, steady_window)
         lim = limits.get(name, {})

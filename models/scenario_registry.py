@@ -63,7 +63,11 @@ class ScenarioRun:
         or the run diverged). None where the kind has no such outcome.
     step_steer : mapping, optional
         ISO 7401 metrics: response (``yaw_rate``, ``lateral_acceleration``) -> metric
-        (``overshoot`` [-], ``response_time`` [s], ``settling_time`` [s], ``steady_state``) -> (batch,).
+        (``overshoot`` [-], ``response_time`` [s], ``settling_time`` [s], ``steady_state``) -> (batch,);
+        NaN for a member that spun or reached no steady state.
+    unsteady : ndarray of bool (batch,), optional
+        A step steer that spun or reached no steady state (``models.iso7401.limit_state``):
+        it has no ISO 7401 numbers, and a step-steer constraint counts it as violated.
     traces : mapping, optional
         ``time`` (n,) [s] and ``yaw_rate`` [rad/s], ``lateral_acceleration`` [m/s^2], each (batch, n).
     """
@@ -74,6 +78,7 @@ class ScenarioRun:
     slid: np.ndarray | None = None
     step_steer: Mapping[str, Mapping[str, np.ndarray]] | None = None
     traces: Mapping[str, np.ndarray] | None = None
+    unsteady: np.ndarray | None = None
 
     def __getitem__(self, metric: str) -> np.ndarray:
         """A metric's array, (batch, n_wheels)."""
@@ -92,6 +97,7 @@ class ScenarioRun:
         cut = lambda v: None if v is None else v[sl]  # noqa: E731
         return replace(
             self, metrics={k: v[sl] for k, v in self.metrics.items()}, slid=cut(self.slid),
+            unsteady=cut(self.unsteady),
             step_steer=None if self.step_steer is None else
             {r: {k: v[sl] for k, v in m.items()} for r, m in self.step_steer.items()},
             traces=None if self.traces is None else
@@ -173,15 +179,17 @@ def _run_full(vehicles, spec, model: str, axles: Sequence[str], traces: bool) ->
     metrics[HISTOGRAM] = np.mean([[[m[w][HISTOGRAM]["fraction"] for w in wheels] for m in r] for r in runs], axis=0)
     n = len(runs[0])
     slid = np.array([any(bool(r[i]["slid"]) for r in runs) for i in range(n)]) if "slid" in runs[0][0] else None
-    step = trace = None
+    step = trace = unsteady = None
     first = runs[0]
     if "iso7401" in first[0]:
-        step = {resp: {k: np.array([m["iso7401"][resp][k] for m in first], float) for k in STEP_STEER_METRICS}
+        step = {resp: {k: np.array([np.nan if m["iso7401"][resp][k] is None else m["iso7401"][resp][k]
+                                    for m in first], float) for k in STEP_STEER_METRICS}
                 for resp in STEP_STEER_RESPONSES}
+        unsteady = np.array([not m["iso7401"].get("steady", True) for m in first], bool)
         if traces and all("traces" in m for m in first):
             trace = {"time": first[0]["traces"]["t"],
                      **{resp: np.array([m["traces"][resp] for m in first]) for resp in STEP_STEER_RESPONSES}}
-    return ScenarioRun(spec.kind, wheels, metrics, slid=slid, step_steer=step, traces=trace)
+    return ScenarioRun(spec.kind, wheels, metrics, slid=slid, step_steer=step, traces=trace, unsteady=unsteady)
 
 
 # --- the registry ----------------------------------------------------------------------------

@@ -206,11 +206,16 @@ def limit_terms(job: Job, scenario: JobScenario, res: registry.ScenarioRun,
 
         limits = cons.step_steer or StepSteerLimits()  # the Milliken limits by default
         ss = res.step_steer
+        if res.unsteady is not None:  # an outcome: a spin or no steady state has no ISO 7401 numbers
+            u = res.unsteady.astype(float)
+            term(f"{name}: the car spun or reached no steady state", "steady_state", "max", u, 0.0, 2.0 * u - 1.0)
         for key, resp in (("yaw", "yaw_rate"), ("ay", "lateral_acceleration")):
             for metric in ("overshoot", "response_time", "settling_time"):
                 limit = getattr(limits, f"{key}_{metric}")
                 v = np.asarray(ss[resp][metric], float)
-                term(f"{name}: {resp} {metric}", f"{resp}.{metric}", "max", v, limit, v / limit - 1.0)
+                # NaN (no steady state) is judged by the outcome term above, not here
+                term(f"{name}: {resp} {metric}", f"{resp}.{metric}", "max", v, limit,
+                     np.where(np.isfinite(v), v / limit - 1.0, 0.0))
     for c in cons.metrics:
         if c.scenario != name:
             continue
