@@ -152,7 +152,13 @@ def create_app(settings: Settings | None = None, store: JobStore | None = None,
         if exc.status_code == 405:  # name the allowed methods (RFC 9110)
             scope = {"type": "http", "path": request.url.path, "method": "", "root_path": ""}
             allowed: set[str] = set()
-            for route in app.router.routes:
+            stack = list(app.router.routes)
+            while stack:  # included routers hold their routes (FastAPI's _IncludedRouter)
+                route = stack.pop()
+                inner = getattr(route, "original_router", None)
+                if inner is not None:
+                    stack.extend(inner.routes)
+                    continue
                 methods = getattr(route, "methods", None)
                 if methods and route.matches(scope)[0] is not Match.NONE:
                     allowed |= methods

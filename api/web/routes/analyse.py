@@ -24,7 +24,7 @@ def analyse(body: JsonBody):
     # Runs in the thread pool (a plain def route), never on the event loop; an eigen-analysis
     # of at most a half car takes milliseconds.
     from damperopt.models.analysis import analyse_vehicle
-    from damperopt.models.vehicle import load_vehicle
+    from damperopt.models.vehicle import apply_overrides, load_vehicle
 
     from damperopt.errors import InputError
     from damperopt.optimizer.jobs import MAX_DEPTH, check_document, refuse_coercions
@@ -42,5 +42,7 @@ def analyse(body: JsonBody):
             raise InputError(f"set.{i}: nested deeper than {MAX_DEPTH} levels or longer than 10000 characters",
                              field=f"set.{i}")
     vehicle = load_vehicle(req.vehicle, req.set)
-    refuse_coercions(req.vehicle, vehicle.model_dump(mode="python", by_alias=True), "vehicle", units=True)
+    # what was given, overrides applied, against what was validated: no quoted numbers or booleans as numbers
+    refuse_coercions(apply_overrides(req.vehicle, req.set), vehicle.model_dump(mode="python", by_alias=True),
+                     "vehicle", units=True)
     return JSONResponse(finite(analyse_vehicle(vehicle, req.model, req.corner)))
