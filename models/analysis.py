@@ -52,7 +52,7 @@ def _corner_info(vehicle, axle: str) -> dict:
 
 
 def analyse_vehicle(vehicle, model: str = "quarter", corner: str = "front") -> dict:
-    """Linear analysis as a JSON-ready dict (spec/interfaces.md, ``analyse``).
+    """Linear analysis as a JSON-ready dict (docs/interfaces.md, ``analyse``).
 
     Parameters
     ----------

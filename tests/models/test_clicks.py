@@ -27,7 +27,7 @@ def test_nearest_click():
 
 def test_rt12e_zeta_columns_are_c_over_ccrit():
     """The thesis's zeta columns are c / C_crit with C_crit front 2160 and rear 2790 N s/m
-    (its sprung-mass critical damping, seed-data.md). Its zetas are rounded and were read
+    (its sprung-mass critical damping, Kostrzewski 2021). Its zetas are rounded and were read
     from linearised curves, so 12 % relative is the agreement the printed figures allow
     (click 25 front: 500 / 2160 = 0.23 against 0.25 printed)."""
     zeta_front = [2.8, 1.9, 1.1, 1.0, 0.7, 0.5, 0.28, 0.25]

@@ -15,13 +15,13 @@ from damperopt.models.linear import modes
 
 
 def test_ure05e_critical_damping():
-    """URE05e (seed 002 eq. 2.6; reference/seed-data.md): 2 sqrt(61000 * 69.95) = 4131 N s/m.
+    """URE05e (S. van Rijk, URE05e damper study, TU Eindhoven 2010, eq. 2.6): 2 sqrt(61000 * 69.95) = 4131 N s/m.
     The source prints 4 significant figures, hence 0.5 N s/m."""
     assert critical_damping(61000, 69.95) == pytest.approx(4131, abs=0.5)
 
 
 def test_ure05e_final_damping_ratios():
-    """URE05e final specification (seed 002 ch. 4): compression 1200-3200 N s/m are ratios
+    """URE05e final specification (van Rijk 2010, ch. 4): compression 1200-3200 N s/m are ratios
     0.29-0.77, rebound 3600-6400 are 0.87-1.55, high speed 1500 is 0.36. The source rounds to
     2 digits, hence 0.005 absolute."""
     cc = critical_damping(61000, 69.95)
@@ -30,7 +30,7 @@ def test_ure05e_final_damping_ratios():
 
 
 def test_nowlan_worked_example():
-    """Nowlan, Race Car Damping 2, table 1 and eq. (7) (seed 000; reference/seed-data.md):
+    """Nowlan, Race Car Damping 2, table 1 and eq. (7) (D. Nowlan, Racecar Engineering):
     MR 1, 175000 N/m, 21333 N s/m, 157 kg give w0 = 33.386 rad/s and zeta = 2.03. Printed to
     5 and 3 significant figures, hence 5e-4 rad/s and 0.005."""
     assert natural_frequency(175000, 157) == pytest.approx(33.386, abs=5e-4)

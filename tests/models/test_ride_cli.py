@@ -1,6 +1,6 @@
 """``damperopt analyse`` and ``damperopt simulate``: JSON shape, exit codes, --set, --out.
 
-The vehicle is the URE05e corner data (seed 002, table 3.1; wheelbase and pitch
+The vehicle is the URE05e corner data (van Rijk 2010, table 3.1; wheelbase and pitch
 inertia assumed), written to a temporary YAML file."""
 
 import csv
@@ -39,7 +39,7 @@ def test_analyse_json(files, capsys, model, names):
     assert sorted(m["name"] for m in out["modes"]) == sorted(names)
     for m in out["modes"]:
         assert set(m) >= {"name", "eigenvalue", "natural_frequency_hz", "damping_ratio", "shape"}
-    # spec/vehicle.md: C_crit = 2 sqrt(61000 * 69.95) = 4131 N s/m
+    # the URE05e study's at-the-damper C_crit = 2 sqrt(61000 * 69.95) = 4131 N s/m (van Rijk 2010, eq. 2.6)
     assert out["critical_damping"]["front"]["ure05e_at_damper_n_s_m"] == pytest.approx(4131, abs=1)
     assert out["critical_damping"]["front"]["physical_at_damper_n_s_m"] == pytest.approx(2 * 4131, abs=2)
 
