@@ -237,7 +237,7 @@ def parse_damper(data: Any, where: str = "damper") -> DamperSpec:
     if "model" not in data:
         raise InputError(f"{path}: required field is missing; known damper models: {known}", field=path)
     name = data["model"]
-    if name not in DAMPER_MODELS:
+    if not isinstance(name, str) or name not in DAMPER_MODELS:
         raise InputError(f"{path} = {name!r}: unknown damper model; known damper models: {known}", field=path)
     return parse(DAMPER_MODELS[name], data, where)
 
