@@ -117,8 +117,11 @@ def check_scenario_kind(data: Any, model: Any, where: str) -> None:
         The kind is unknown or not run by the job's model, has no optimisation metric, or
         cannot take the role given.
     """
-    if not isinstance(data, dict) or model not in registry.FAMILIES:
+    if not isinstance(data, dict) or not isinstance(model, str) or model not in registry.FAMILIES:
         return  # not a mapping / a bad model: the field validation names it
+    if not isinstance(data.get("kind"), str):
+        raise InputError(f"{where}.kind = {data.get('kind')!r:.60}: must be a scenario kind (a string)",
+                         field=f"{where}.kind")
     e = registry.entry(data.get("kind"), model, where)
     role = data.get("role", "objective")
     if not e.roles:
