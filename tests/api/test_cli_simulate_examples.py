@@ -90,3 +90,18 @@ def test_help_names_every_model_and_kind(capsys):
     for kind, model in CASES:
         assert kind in text and model in text
     assert "examples/scenarios/" in text
+
+
+def test_a_diverged_run_exits_1_with_the_reason(tmp_path, capsys, monkeypatch):
+    """A run whose integration diverges (the stepping core's typed SimulationDiverged) is a
+    failed run, not bad input: exit 1 and the reason on stderr."""
+    import damperopt.models.scenarios as scenarios
+    from damperopt.errors import SimulationDiverged
+
+    def diverge(*_a, **_k):
+        raise SimulationDiverged("state not finite at t = 1.234 s", time=1.234, step=0.001)
+
+    monkeypatch.setattr(scenarios, "run_scenario", diverge)
+    assert main(["simulate", str(VEHICLE), str(_short("bump", tmp_path)), "--model", "quarter"]) == 1
+    err = capsys.readouterr().err
+    assert "the run diverged" in err and "t = 1.234 s" in err

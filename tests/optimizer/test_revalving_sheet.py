@@ -162,3 +162,28 @@ def test_sheet_in_clicks_from_the_vehicles_click_map(job_doc, tmp_path):
     assert cl["window"]["window"] == w
     md = (tmp_path / "revalving.md").read_text()
     assert "clicks, low_speed adjuster (sets c)" in md and "None" not in md
+
+
+def test_plot_zeta_one_line_is_physical_critical_damping(quarter):
+    """The sheet's force-velocity plot draws zeta = 1 at F = C_crit v with C_crit the physical
+    critical damping at the damper, 2 MR sqrt(k m_s) (URE05e front: 8263 N s/m), whose
+    eigenvalue check is tests/models/test_damping.py."""
+    import matplotlib.pyplot as plt
+
+    from damperopt.models.damping import critical_damping_physical
+    from damperopt.optimizer.plots.dampers import draw_sheet_axle
+
+    _, doc = quarter
+    a = revalving_sheet(doc).axles[0]
+    fig, ax = plt.subplots()
+    draw_sheet_axle(ax, a, zetas=(1.0,))
+    texts = [t for t in ax.texts if t.get_text() == "ζ = 1 (physical)"]
+    assert len(texts) == 1
+    (line,) = [ln for ln in ax.lines if ln.get_linestyle() == ":"]
+    (v0, v1), (f0, f1) = line.get_xdata(), line.get_ydata()
+    slope = (f1 - f0) / ((v1 - v0) * 1e-3)          # x in mm/s
+    hdr = doc["revalving"]["axles"][a.axle]["header"]
+    expected = float(critical_damping_physical(hdr["spring_rate_N_m"], hdr["corner_sprung_mass_kg"],
+                                               hdr["motion_ratio"]))
+    assert slope == pytest.approx(expected, rel=1e-4) and expected == pytest.approx(8263, abs=1)
+    plt.close(fig)
