@@ -8,6 +8,9 @@ Definitions (the half-car smart-damper thesis and docs/scenarios.md):
   initial one);
 - ``peak_overshoot`` [-]: (peak - final) / step height for a step, in the
   direction of the step; for a bump, peak excursion / bump height;
+- a road whose final level differs from the initial one by less than
+  :data:`STEP_SHARE` of the response's excursion counts as level (a bump), so
+  round-off residue is never taken for a step;
 - ``steady_state_error`` [m]: final value (mean of the last ``tail`` share of the
   record) minus the target (the road height the wheels end on).
 
@@ -24,7 +27,11 @@ import numpy as np
 
 from damperopt.errors import InputError
 
-__all__ = ["response_metrics"]
+__all__ = ["response_metrics", "STEP_SHARE"]
+
+#: A target differing from the initial value by less than this share of the response's
+#: largest excursion (or of the bump height) is the same level, not a step [-].
+STEP_SHARE = 1.0e-6
 
 
 def response_metrics(t, x, target: float, initial: float = 0.0, t_start: float = 0.0,
@@ -67,7 +74,10 @@ def response_metrics(t, x, target: float, initial: float = 0.0, t_start: float =
     step = target - initial
     after = t >= t_start
     dev = x - initial
-    if abs(step) > 0:
+    # a step only when it is a visible share of the response: a road that returns to its
+    # level leaves round-off residue (~1e-11 m after interpolation), never a step
+    excursion = float(np.max(np.abs(dev[after]))) if after.any() else 0.0
+    if abs(step) > STEP_SHARE * max(excursion, abs(height or 0.0)):
         sign = np.sign(step)
         peak = initial + sign * np.max(sign * dev[after], axis=0)
         overshoot = (peak - final) * sign / abs(step)

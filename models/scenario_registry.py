@@ -140,6 +140,8 @@ class ScenarioKind:
     metrics: tuple[str, ...] = RIDE_METRICS + (HISTOGRAM,)
     roles: tuple[str, ...] = ("objective", "constraint")
     max_step: float | None = None
+    check: Callable | None = None
+    """``check(spec, where)``: the kind's own checks beyond its fields (at parse time)."""
 
 
 # --- runners ---------------------------------------------------------------------------------
@@ -212,6 +214,14 @@ def _entries() -> dict[tuple[str, str], ScenarioKind]:
         ScenarioKind("pulse_steer", "full", H.PulseSteer, _run_full, simulate=steer, roles=()),
         ScenarioKind("sine_sweep", "full", H.SineSweep, _run_full, simulate=steer, roles=()),
     ]
+    from damperopt.models import events as EV
+
+    event_metrics = RIDE_METRICS + (HISTOGRAM,) + EV.EVENT_METRICS
+    for kind, spec in (("kerb", EV.KerbScenario), ("braking", EV.BrakingScenario),
+                       ("acceleration", EV.AccelerationScenario)):
+        for fam in ("ride", "full"):
+            entries.append(ScenarioKind(kind, fam, spec, EV.registry_runner, metrics=event_metrics,
+                                        max_step=full_step if fam == "full" else None, check=EV.check_event))
     return {(e.kind, e.family): e for e in entries}
 
 
@@ -286,6 +296,9 @@ def check_for(spec, model: str, where: str = "scenario") -> None:
         from damperopt.roads.profile import parse_road
 
         parse_road(road, f"{where}.road")
+    own = entry(spec.kind, model, where).check
+    if own is not None:
+        own(spec, where)
 
 
 def parse_for(data: Any, model: str, where: str = "scenario"):

@@ -243,6 +243,12 @@ class Axle(Spec):
     bump_stop: BumpStop | None = None
     inertance: NonNeg = 0.0
     """Inerter between body and wheel, at the wheel [kg]."""
+    anti_dive: ClosedFraction = 0.0
+    """Share of this axle's longitudinal load transfer under braking taken by the links
+    instead of the springs [-] (front: anti-dive, rear: anti-lift; models.events)."""
+    anti_squat: ClosedFraction = 0.0
+    """Share of this axle's longitudinal load transfer under acceleration taken by the links
+    instead of the springs [-] (rear: anti-squat, front: anti-lift; models.events)."""
     tyre: Tyre | None = None
     damper: Annotated[DamperSpec, Field(discriminator="model")]
     click_maps: list[ClickMap] | None = None

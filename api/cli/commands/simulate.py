@@ -25,6 +25,9 @@ METRIC_UNITS = {
     "yaw_rate_mean": "rad/s", "steering_wheel_angle_mean": "deg", "speed": "m/s", "response_time": "s",
     "overshoot": "-", "lateral_acceleration": "m/s^2", "yaw_rate": "rad/s", "roll_angle": "rad",
     "roll_rate": "rad/s", "road_wheel_angle": "rad", "gain_yaw_rate": "1/s", "peak_yaw_rate": "rad/s",
+    # event scenarios (models.events)
+    "fz_min": "N", "fz_peak": "N", "lift_off_time": "s", "body_acc_peak": "m/s^2", "damper_velocity_peak": "m/s",
+    "pitch_peak": "rad", "pitch_rate_peak": "rad/s", "roll_rate_peak": "rad/s",
 }
 
 #: Units of the trace columns, by the quantity's name (before the wheel or axle suffix).
@@ -124,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
 
         raise InputError(f"--model = {args.model!r}: must be one of quarter, half, full", field="--model")
     try:
+        from damperopt.models.events import EVENT_KINDS
+        if isinstance(doc, dict) and doc.get("kind") in EVENT_KINDS:
+            return _run_event(args, vehicle, doc)
         if args.model == "full":
             return _run_full(args, vehicle, doc)
         out = run_scenario(vehicle, doc, args.model, args.corner, keep_traces=bool(args.out),
@@ -146,6 +152,26 @@ def run(args: argparse.Namespace) -> int:
         if wheel == "sprung_mass":
             print("sprung mass: " + _line(m))
             continue
+        print(f"{wheel}: " + _line(m))
+    return 0
+
+
+def _run_event(args, vehicle, doc) -> int:
+    """A kerb, braking or acceleration event (models.events) on any model: metrics only."""
+    from damperopt.errors import InputError
+    from damperopt.models.events import simulate_document
+
+    if args.out:
+        raise InputError("--out: the event scenarios (kerb, braking, acceleration) report metrics only",
+                         field="--out")
+    out = simulate_document(vehicle, doc, args.model, args.corner,
+                            base_dir=Path(args.scenario_file).resolve().parent)
+    out["units"] = units_of(out["metrics"])
+    if args.json:
+        print(dumps(out))
+        return 0
+    print(f"{out['model']} car, {out['scenario']}")
+    for wheel, m in out["metrics"].items():
         print(f"{wheel}: " + _line(m))
     return 0
 
