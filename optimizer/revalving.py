@@ -481,20 +481,19 @@ class RevalvingSheet:
                           f"tolerance band: {t['note']}; window: {w['note']}"))
         return facts
 
-    def _table(self, a: SheetAxle) -> tuple[list[str], list[list[str]]]:
+    def _table(self, a: SheetAxle, unit: str = "N") -> tuple[list[str], list[list[str]]]:
+        """One table of an axle: the velocities, then the eight forces in ``unit`` (N or lbf)."""
         cols = ["v [m/s]", "v [in/s]"] + (["v [mm/s]"] if self.units == "metric-mm" else [])
         names = {"compression": "comp", "compression_min": "comp min", "compression_max": "comp max",
                  "rebound": "reb", "rebound_min": "reb min", "rebound_max": "reb max",
                  "current_compression": "current comp", "current_rebound": "current reb"}
-        order = ("N", "lbf") if self.units != "imperial" else ("lbf", "N")
-        cols += [f"{names[k]} [{unit}]" for unit in order for k in _FORCES]
+        cols += [f"{names[k]} [{unit}]" for k in _FORCES]
         body = []
         for r in a.rows:
             line = [f"{r['velocity_m_s']:.4f}", f"{r['velocity_in_s']:.3f}"]
             if self.units == "metric-mm":
                 line.append(f"{r['velocity_m_s'] * 1e3:.1f}")
-            for unit in order:
-                line += [f"{r[f'{k}_{unit}']:.{1 if unit == 'N' else 2}f}" for k in _FORCES]
+            line += [f"{r[f'{k}_{unit}']:.{1 if unit == 'N' else 2}f}" for k in _FORCES]
             body.append(line)
         return cols, body
 
@@ -504,9 +503,12 @@ class RevalvingSheet:
         for a in self.axles:
             lines += ["", f"## {a.axle} axle", ""]
             lines += [f"- **{k}**: {v}" for k, v in self._axle_facts(a)]
-            cols, body = self._table(a)
-            lines += ["", "| " + " | ".join(cols) + " |", "|" + " ---: |" * len(cols)]
-            lines += ["| " + " | ".join(b) + " |" for b in body]
+            for unit in (("N", "lbf") if self.units != "imperial" else ("lbf", "N")):
+                cols, body = self._table(a, unit)
+                lines += ["", f"Forces in {unit} (comp/reb: recommended; min/max: the tolerance band; current: "
+                              "the vehicle's damper):", "",
+                          "| " + " | ".join(cols) + " |", "|" + " ---: |" * len(cols)]
+                lines += ["| " + " | ".join(b) + " |" for b in body]
         if plot_name:
             lines += ["", f"![force-velocity curves]({plot_name})"]
         return "\n".join(lines) + "\n"
@@ -527,24 +529,27 @@ class RevalvingSheet:
         n = len(self.axles)
         fig = plt.figure(figsize=(8.27, 11.69))   # A4 portrait
         fig.suptitle(f"Revalving sheet: {self.header['vehicle']} ({self.header['job']})", fontsize=11)
-        fig.text(0.5, 0.955, "; ".join(self._header_lines()[1:]), ha="center", fontsize=5.5, wrap=True)
+        fig.text(0.5, 0.95, "\n".join(self._header_lines()[1:]), ha="center", va="center", fontsize=5.5)
         for i, a in enumerate(self.axles):
             top = 0.93 - i * (0.9 / n)
             height = 0.9 / n
             ax = fig.add_axes((0.1, top - 0.42 * height, 0.85, 0.36 * height))
             draw_sheet_axle(ax, a)
-            cols, body = self._table(a)
-            keep = [0, 1] + [j for j, c in enumerate(cols) if c.endswith("[N]")]
+            cols, body = self._table(a, "N")
             tab = fig.add_axes((0.03, top - height + 0.01, 0.94, 0.44 * height))
             tab.axis("off")
-            t = tab.table(cellText=[[b[j] for j in keep] for b in body], colLabels=[cols[j] for j in keep],
+            t = tab.table(cellText=body, colLabels=cols,
                           loc="upper center", cellLoc="right")
             t.auto_set_font_size(False)
             t.set_fontsize(5.5)
             t.scale(1, 0.9)
             status = "point recommendation, tolerance from the intervals" if a.header["status"] == POINT_NOTE \
                 else a.header["status"]
-            tab.set_title(f"{a.axle}: {status}; zeta physical", fontsize=7)
+            params = "; ".join(f"{p} {_fmt(d['recommended'])} ({_fmt(d['min'])}..{_fmt(d['max'])}, "
+                               f"{d['tolerance_from']})" for p, d in a.header["parameters"].items())
+            clicks = "; ".join(f"clicks {k}: {c['tolerance']['note']}" for k, c in a.header.get("clicks", {}).items())
+            tab.set_title(f"{a.axle}: {status}; forces [N]\n{params}" + (f"\n{clicks}" if clicks else ""),
+                          fontsize=6)
         rows = [r for a in self.axles for r in a.rows]
         with PdfPages(path, metadata={"Title": f"Revalving sheet {self.header['job']}",
                                       "Subject": json.dumps({"rows": rows}, separators=(",", ":"))}) as pdf:

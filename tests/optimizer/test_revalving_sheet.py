@@ -81,13 +81,13 @@ def test_every_format_carries_the_same_numbers(quarter, tmp_path):
     md = (out / "revalving.md").read_text()
     assert "None" not in md and "{'" not in md and "[" + "'" not in md
     md_rows = [ln for ln in md.splitlines() if re.match(r"^\| \d", ln)]
-    assert len(md_rows) == len(rows)
-    for ln, r in zip(md_rows, rows):
-        cells = [float(x) for x in ln.strip("| ").split(" | ")]
-        forces = [r[f"{k}_{u}"] for u in ("N", "lbf") for k in
-                  ("compression", "compression_min", "compression_max", "rebound", "rebound_min", "rebound_max",
-                   "current_compression", "current_rebound")]
-        assert cells == [r["velocity_m_s"], r["velocity_in_s"], *forces]
+    forces = ("compression", "compression_min", "compression_max", "rebound", "rebound_min", "rebound_max",
+              "current_compression", "current_rebound")
+    expected = []
+    for a in sheet.axles:            # per axle a table in N, then one in lbf
+        for unit in ("N", "lbf"):
+            expected += [[r["velocity_m_s"], r["velocity_in_s"], *(r[f"{k}_{unit}"] for k in forces)] for r in a.rows]
+    assert [[float(x) for x in ln.strip("| ").split(" | ")] for ln in md_rows] == expected
     # PDF: one page; its embedded rows, and its printed table where pdftotext is available
     pdf = out / "revalving.pdf"
     assert pdf.read_bytes().count(b"/Type /Page\n") + pdf.read_bytes().count(b"/Type /Page ") >= 1
