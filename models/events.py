@@ -91,7 +91,7 @@ from damperopt.spec import Spec
 __all__ = ["KerbScenario", "BrakingScenario", "AccelerationScenario", "EVENT_KINDS", "EVENT_WHEEL_METRICS",
            "EVENT_BODY_METRICS", "EVENT_METRICS", "SETTLING_BAND", "DEFAULT_FRICTION", "DEFAULT_DX",
            "EventRun", "simulate_event", "ax_profile", "check_event", "friction_limit", "pitch_equilibrium",
-           "simulate_document"]
+           "simulate_document", "simulate_members", "registry_runner"]
 
 EVENT_KINDS = ("kerb", "braking", "acceleration")
 #: Per-wheel event metrics (beside the ride metrics).
@@ -596,25 +596,34 @@ def registry_runner(vehicles, spec, model: str, axles: Sequence[str], traces: bo
     return ScenarioRun(spec.kind, wheels, _wheel_columns(r, names, wheels))
 
 
+def _member_doc(r: EventRun, member: int, model: str) -> dict:
+    """Member ``member``'s metrics document: per wheel (ride and event metrics) and ``body``."""
+    from damperopt.models.metrics import ride_metrics
+
+    doc = ride_metrics(dict(r.metrics, wheels=r.wheels), member=member)
+    for w, block in doc.items():
+        if isinstance(block, dict) and w in r.wheels:
+            i = r.wheels.index(w)
+            block.update({k: float(r.metrics[k][member, i]) for k in EVENT_WHEEL_METRICS})
+    body = {k: float(np.asarray(v)[member]) for k, v in r.body.items()}
+    for k in {"quarter": ("pitch_peak", "pitch_rate_peak", "roll_rate_peak"), "half": ("roll_rate_peak",)}.get(
+            model, ()):
+        body.pop(k)
+    doc["body"] = body
+    return doc
+
+
+def simulate_members(vehicles, spec, keep_traces: bool = False) -> list:
+    """The full car's per-member metric documents (the registry's ``simulate`` of an event kind)."""
+    r = simulate_event(vehicles, spec, "full")
+    return [_member_doc(r, i, "full") for i in range(next(iter(r.body.values())).shape[0])]
+
+
 def simulate_document(vehicle, doc: Any, model: str, corner: str = "front", base_dir=None) -> dict:
     """``damperopt simulate`` of an event scenario: ``model``, ``scenario``, ``metrics`` keyed by
     wheel (ride and event metrics) and ``body``."""
-    from damperopt.models.metrics import ride_metrics
     from damperopt.models.scenario_registry import parse_for
 
     spec = parse_for(doc, model)
     r = simulate_event(vehicle, spec, model, corner=corner, base_dir=base_dir)
-    per_wheel = ride_metrics(dict(r.metrics, wheels=r.wheels))
-    for w, block in per_wheel.items():
-        if isinstance(block, dict) and w in r.wheels:
-            i = r.wheels.index(w)
-            block.update({k: float(r.metrics[k][0, i]) for k in EVENT_WHEEL_METRICS})
-    body = {k: float(np.asarray(v)[0]) for k, v in r.body.items()}
-    if model == "quarter":
-        body.pop("pitch_peak")
-        body.pop("pitch_rate_peak")
-        body.pop("roll_rate_peak")
-    elif model == "half":
-        body.pop("roll_rate_peak")
-    per_wheel["body"] = body
-    return {"model": model, "scenario": spec.kind, "metrics": per_wheel}
+    return {"model": model, "scenario": spec.kind, "metrics": _member_doc(r, 0, model)}

@@ -221,6 +221,7 @@ def _entries() -> dict[tuple[str, str], ScenarioKind]:
                        ("acceleration", EV.AccelerationScenario)):
         for fam in ("ride", "full"):
             entries.append(ScenarioKind(kind, fam, spec, EV.registry_runner, metrics=event_metrics,
+                                        simulate=EV.simulate_members if fam == "full" else None,
                                         max_step=full_step if fam == "full" else None, check=EV.check_event))
     return {(e.kind, e.family): e for e in entries}
 

@@ -37,23 +37,24 @@ def _vehicles(cs=(2000.0, 5000.0)):
 
 
 def test_every_kind_is_registered_once_per_family_with_its_spec_runner_and_metrics():
-    assert reg.kinds_for("quarter") == reg.kinds_for("half") == ("straight_line", "bump")
+    events = ("kerb", "braking", "acceleration")
+    assert reg.kinds_for("quarter") == reg.kinds_for("half") == ("straight_line", "bump") + events
     assert reg.kinds_for("full") == ("straight_line", "skidpad", "step_steer", "ramp_steer", "pulse_steer",
-                                     "sine_sweep")
+                                     "sine_sweep") + events
     for (kind, family), e in reg.KINDS.items():
         assert e.kind == kind and e.family == family
         assert reg.SPECS[kind] is e.spec  # one spec class per kind, shared by the families
         assert set(reg.RIDE_METRICS) <= set(e.metrics)
         assert family == "ride" or callable(e.simulate)
-    assert reg.job_kinds("objective") == ("straight_line", "bump", "skidpad")
-    assert reg.job_kinds("constraint") == ("straight_line", "bump", "skidpad", "step_steer")
+    assert reg.job_kinds("objective") == ("straight_line", "bump", "skidpad") + events
+    assert reg.job_kinds("constraint") == ("straight_line", "bump", "skidpad", "step_steer") + events
 
 
 @pytest.mark.parametrize("model, data, message", [
     ("quarter", {"kind": "skidpad", "radius": 8.3}, r"scenario\.kind = 'skidpad': needs the full-car handling models"),
     ("full", {"kind": "bump", "speed": 3, "road": ROAD}, r"scenario\.kind = 'bump': must be one of straight_line, "
                                                           r"skidpad.* for the full car \(bump runs on model: quarter, half\)"),
-    ("half", {"kind": "drag_race"}, r"scenario\.kind = 'drag_race': must be one of straight_line, bump$"),
+    ("half", {"kind": "drag_race"}, r"scenario\.kind = 'drag_race': must be one of straight_line, bump, kerb, braking, acceleration$"),
     ("full", {**STRAIGHT, "step": 0.015}, r"scenario\.step = 0\.015: must be <= 0\.01 s for model: full"),
     ("quarter", {**STRAIGHT, "step": 0.015, "road": {"kind": "flatt"}}, r"scenario\.road\.kind = 'flatt'"),
 ])

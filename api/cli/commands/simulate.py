@@ -95,7 +95,9 @@ def add_parser(sub) -> None:
                        description="Run one scenario file and print its metrics with units: straight_line or bump "
                                    "on the quarter or half car (per axle: front/rear), or straight_line, skidpad, "
                                    "step_steer, ramp_steer, pulse_steer, sine_sweep on the full car (per wheel "
-                                   "FL, FR, RL, RR, handling and ISO 7401 blocks). Examples: examples/scenarios/. "
+                                   "FL, FR, RL, RR, handling and ISO 7401 blocks); the events kerb, braking and "
+                                   "acceleration on quarter, half and full (per wheel and a body block). "
+                                   "Examples: examples/scenarios/. "
                                    "Exit 1 if a skidpad slid or the run diverged (the car spun).")
     p.add_argument("vehicle_file", metavar="VEHICLE.yaml")
     p.add_argument("scenario_file", metavar="SCENARIO.yaml")
