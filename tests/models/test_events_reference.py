@@ -3,11 +3,12 @@
 - braking/acceleration pitch equilibrium during the hold against the closed form
   ``theta = dW/L ((1-A_f)/k_wf + 1/k_tf + (1-A_r)/k_wr + 1/k_tr)``, ``dW = -m a_x h / L``,
   derived by hand in the module docstring (half and full car, with and without anti
-  fractions). Tolerance 1e-6 relative: a 4 s hold with the body's pitch mode damped at
+  fractions). Tolerance 1e-8 relative (measured 4e-11): a 4 s hold with the pitch mode damped at
   ~0.3 leaves < 1e-9 of the transient; the discretisation of the linear part is exact.
 - a quarter car with a linear damper over a half-sine kerb against scipy solve_ivp of the
   linear ODE (rtol 1e-10). The core holds the road velocity over each 0.5 ms step (the road
-  is piecewise linear between its samples), so peaks agree to O(h^2): 0.5 % allowed.
+  is piecewise linear between its samples) and reads the damper law from its table, so
+  peaks and the body trace agree to O(h^2): measured <= 2.3e-5 relative, 2e-4 allowed.
 """
 
 import numpy as np
@@ -47,7 +48,7 @@ def test_pitch_equilibrium_matches_the_closed_form(model, kind, sets):
     a_x = -a if kind == "braking" else a
     expected = pitch_equilibrium(v, a_x, model)
     got = _hold_pitch(v, model, kind, a)
-    assert got == pytest.approx(expected, rel=1e-6)
+    assert got == pytest.approx(expected, rel=1e-8)
     # the closed form itself, written out independently for the A = 0 case: m a_x h / L over
     # the pitch stiffness L^2 / (1/k_f + 1/k_r) of the ride rates (springs in series with tyres)
     if not sets:
@@ -102,11 +103,11 @@ def test_quarter_car_over_a_half_sine_kerb_matches_solve_ivp():
     fz = (ms + mu) * 9.80665 - kt * (zu - zr(t))
     assert fz.min() > 0  # no lift-off: the linear ODE is the whole model
     m = r.metrics
-    assert m["body_acc_peak"][0, 0] == pytest.approx(np.abs(acc).max(), rel=5e-3)
-    assert m["fz_peak"][0, 0] == pytest.approx(fz.max(), rel=5e-3)
-    assert m["fz_min"][0, 0] == pytest.approx(fz.min(), rel=5e-3)
-    assert m["damper_velocity_peak"][0, 0] == pytest.approx(np.abs(vs - vu).max() / mr, rel=5e-3)
-    np.testing.assert_allclose(r.traces["z"][:, 0], zs, atol=5e-3 * np.abs(zs).max())
+    assert m["body_acc_peak"][0, 0] == pytest.approx(np.abs(acc).max(), rel=2e-4)
+    assert m["fz_peak"][0, 0] == pytest.approx(fz.max(), rel=2e-4)
+    assert m["fz_min"][0, 0] == pytest.approx(fz.min(), rel=2e-4)
+    assert m["damper_velocity_peak"][0, 0] == pytest.approx(np.abs(vs - vu).max() / mr, rel=2e-4)
+    np.testing.assert_allclose(r.traces["z"][:, 0], zs, atol=2e-4 * np.abs(zs).max())
     assert m["lift_off_time"][0, 0] == 0.0
 
 
