@@ -236,10 +236,10 @@ def pitch_equilibrium(vehicle, a_x: float, model: str = "half") -> float:
     key = "anti_dive" if a_x < 0 else "anti_squat"
     af, ar = getattr(vehicle.front, key), getattr(vehicle.rear, key)
     L, h = float(vehicle.wheelbase), float(vehicle.cg_height)
-    n = 2.0 if model == "full" else 1.0  # wheels per axle
-    m = n * float(pf["sprung_mass"][0] + pr["sprung_mass"][0])
-    if model == "full":
-        m = float(vehicle.sprung_mass)
+    if model == "full":  # the whole car: two wheels per axle
+        n, m = 2.0, float(vehicle.sprung_mass)
+    else:  # one side: its two corners' sprung masses
+        n, m = 1.0, float(pf["sprung_mass"][0] + pr["sprung_mass"][0])
     dW = -m * a_x * h / L
     kwf, kwr = (float(p["spring_rate"][0] / p["motion_ratio"][0] ** 2) * n for p in (pf, pr))
     ktf, ktr = (float(p["tyre_rate"][0]) * n for p in (pf, pr))

@@ -94,11 +94,9 @@ def test_quarter_car_over_a_half_sine_kerb_matches_solve_ivp():
         return [vs, vu, -fs / ms, (fs - kt * (zu - zr(t))) / mu]
 
     t = r.traces["t"]
-    kink = [before, before + L / speed]
     sol = solve_ivp(rhs, (0, t[-1]), [0, 0, 0, 0], t_eval=t, rtol=1e-10, atol=1e-13, method="DOP853",
                     max_step=h, first_step=h / 4)
     zs, zu, vs, vu = sol.y
-    assert kink  # the kerb's edges are sample points of the grid (before and L/speed are multiples of h)
     acc = -(kw * (zs - zu) + cw * (vs - vu)) / ms
     fz = (ms + mu) * 9.80665 - kt * (zu - zr(t))
     assert fz.min() > 0  # no lift-off: the linear ODE is the whole model
