@@ -109,3 +109,20 @@ def test_jobs_take_event_metrics_and_refuse_unknown_ones():
     with pytest.raises(InputError) as exc:
         parse_job(_job(**{**kerb, "kerb": {"height": 0.02, "length": 0.001}}))
     assert exc.value.field == "scenarios.1.kerb.length"
+
+
+def test_braking_on_a_rough_road_holds_the_closed_form_pitch_on_average():
+    """On a class-A road the hold's mean pitch stays at the flat-road equilibrium: the road adds a
+    pitch motion whose mean over 2.5 s is not zero for one profile (measured for seeds 4, 5, 6:
+    0.01 %, 2.2 %, 1.2 % of the equilibrium); 3 % allowed, so any seed's profile passes."""
+    from damperopt.models.events import pitch_equilibrium
+
+    v = load_vehicle(VEHICLE, ["front.anti_dive=0.3"])
+    spec = parse_for({"kind": "braking", "speed": 12.0, "a_x": 9.0, "start": 0.1, "ramp": 0.2, "hold": 3.0,
+                      "release": 0.2, "duration": 4.0,
+                      "road": {"kind": "iso8608", "class": "A", "length": 60, "dx": 0.02, "seed": 4}}, "full")
+    r = simulate_event(v, spec, "full", traces=True)
+    t, th = r.traces["t"], r.traces["theta"][:, 0]
+    hold = (t > 0.8) & (t < 3.3)
+    assert np.std(th[hold]) > 1e-5  # the road moves the body
+    assert np.mean(th[hold]) == pytest.approx(pitch_equilibrium(v, -9.0, "full"), rel=0.03)
