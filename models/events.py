@@ -159,13 +159,15 @@ def _duration(spec) -> float:
     return spec.duration if spec.duration is not None else _end_of_release(spec) + 1.5
 
 
-def check_event(spec, where: str = "scenario") -> None:
-    """Checks of an event spec that go beyond its fields (the registry calls it at parse time).
+def check_event(spec, where: str = "scenario", vehicle=None) -> None:
+    """Checks of an event spec that go beyond its fields (the registry calls it at parse time;
+    a job passes its vehicle, so an a_x beyond the tyres is refused before anything runs).
 
     Raises
     ------
     InputError
-        A kerb shorter than two road samples, a run too short for its profile.
+        A kerb shorter than two road samples, a run too short for its profile, an ``a_x``
+        beyond ``mu g`` of ``vehicle``'s tyres.
     """
     dx = DEFAULT_DX
     if spec.road is not None:
@@ -184,6 +186,9 @@ def check_event(spec, where: str = "scenario") -> None:
     if _duration(spec) <= end:
         raise InputError(f"{where}.duration = {spec.duration!r}: must be > start + ramp + hold + release = "
                          f"{end:.4g} [s]", field=f"{where}.duration")
+    if vehicle is not None:
+        from damperopt.models.ride import G_ACC
+        _check_friction([vehicle], spec, G_ACC, where)
 
 
 def ax_profile(spec, t) -> np.ndarray:
@@ -214,11 +219,11 @@ def friction_limit(vehicles) -> tuple[float, str]:
     return DEFAULT_FRICTION, f"the default tyre friction {DEFAULT_FRICTION} (the tyre data gives none)"
 
 
-def _check_friction(vehicles, spec, g: float) -> None:
+def _check_friction(vehicles, spec, g: float, where: str = "scenario") -> None:
     mu, source = friction_limit(vehicles)
     if spec.a_x > mu * g:
-        raise InputError(f"scenario.a_x = {spec.a_x!r}: must be <= mu g = {mu * g:.4g} m/s^2 (mu = {mu:.3g} from "
-                         f"{source}): the tyres cannot transmit more", field="scenario.a_x")
+        raise InputError(f"{where}.a_x = {spec.a_x!r}: must be <= mu g = {mu * g:.4g} m/s^2 (mu = {mu:.3g} from "
+                         f"{source}): the tyres cannot transmit more", field=f"{where}.a_x")
 
 
 def _anti(vehicles, spec) -> np.ndarray:

@@ -141,7 +141,8 @@ class ScenarioKind:
     roles: tuple[str, ...] = ("objective", "constraint")
     max_step: float | None = None
     check: Callable | None = None
-    """``check(spec, where)``: the kind's own checks beyond its fields (at parse time)."""
+    """``check(spec, where, vehicle)``: the kind's own checks beyond its fields (at parse time;
+    ``vehicle`` when the caller has one, e.g. a job, else None)."""
 
 
 # --- runners ---------------------------------------------------------------------------------
@@ -282,14 +283,15 @@ def _check_step(spec, model: str, where: str) -> None:
                          field=f"{where}.step")
 
 
-def check_for(spec, model: str, where: str = "scenario") -> None:
+def check_for(spec, model: str, where: str = "scenario", vehicle=None) -> None:
     """The checks of a validated spec that depend on the model and on the road layer.
 
     Raises
     ------
     InputError
-        The kind is not run by ``model``, the step is beyond the model's limit, or the
-        road is invalid (naming ``{where}.road...``).
+        The kind is not run by ``model``, the step is beyond the model's limit, the
+        road is invalid (naming ``{where}.road...``), or the kind's own check refuses
+        it (given ``vehicle``, the checks that need the car, e.g. an event's a_x).
     """
     _check_step(spec, model, where)
     road = getattr(spec, "road", None)
@@ -299,7 +301,7 @@ def check_for(spec, model: str, where: str = "scenario") -> None:
         parse_road(road, f"{where}.road")
     own = entry(spec.kind, model, where).check
     if own is not None:
-        own(spec, where)
+        own(spec, where, vehicle)
 
 
 def parse_for(data: Any, model: str, where: str = "scenario"):

@@ -344,7 +344,7 @@ def _check_semantics(job: Job) -> None:
     """Checks that need the vehicle and the scenario specs."""
     vehicle = job.vehicle_spec()
     for i, s in enumerate(job.scenarios):
-        registry.check_for(s, job.model, f"scenarios.{i}")
+        registry.check_for(s, job.model, f"scenarios.{i}", vehicle=vehicle)
         allowed = metrics_of(s.kind, job.model)
         if s.metric is not None and s.metric not in allowed:
             raise InputError(f"scenarios.{i}.metric = {s.metric!r}: unknown metric for a {s.kind} scenario; "

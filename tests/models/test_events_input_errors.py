@@ -51,3 +51,23 @@ def test_braking_duration_shorter_than_its_profile():
     with pytest.raises(InputError) as exc:
         parse_for({"kind": "braking", "speed": 10.0, "a_x": 5.0, "hold": 3.0, "duration": 2.0}, "half")
     assert exc.value.field == "scenario.duration"
+
+
+def test_a_job_refuses_an_a_x_beyond_the_tyres_before_it_runs():
+    import copy
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "optimizer"))
+    from conftest import STRAIGHT, make_job  # the optimiser tests' URE05e job document
+
+    from damperopt.optimizer.jobs import parse_job
+
+    doc = make_job(model="half", scenarios=[copy.deepcopy(STRAIGHT), {"name": "brake", "kind": "braking",
+                                                                     "speed": 15.0, "a_x": 25.0}])
+    doc["vehicle"].update(wheelbase=1.6, cg_height=0.3, inertia={"roll": 25.0, "pitch": 95.0, "yaw": 110.0})
+    with pytest.raises(InputError) as exc:
+        parse_job(doc)
+    assert exc.value.field == "scenarios.1.a_x" and "mu g" in str(exc.value)
+    doc["scenarios"][1]["a_x"] = 9.0
+    assert parse_job(doc).scenarios[1].a_x == 9.0
