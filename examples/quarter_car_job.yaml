@@ -1,4 +1,4 @@
-# A small quarter-car job: the URE05e front and rear corners (seed 002, table 3.1) on the
+# A small quarter-car job: the URE05e front and rear corners (van Rijk 2010, table 3.1) on the
 # study's road at 20 m/s, searching a linear damper's coefficient for the least
 # tyre-load fluctuation. Runs in seconds; the service tests use it.
 name: ure05e-quarter-linear

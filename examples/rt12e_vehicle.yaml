@@ -1,7 +1,7 @@
 # RT12e Formula Student car (PWR Racing Team, Wroclaw 2021).
 # Source: L. Kostrzewski, "Influence analysis of the damper parameters adjustment to the
-# Formula Student vehicle lateral dynamic performance", MSc thesis, Wroclaw 2021 (seed 001),
-# tables 2-4 and section 5.1, as collected in the project reference data (seed-data.md).
+# Formula Student vehicle lateral dynamic performance", MSc thesis, Wroclaw 2021,
+# tables 2-4 and section 5.1, converted to SI (docs/references.md).
 # "assumed" marks values the thesis does not give. Checks made on the source numbers:
 # - "CG x = 0.793 m from the rear axle" gives 52 % front, against the stated 48 %; measured
 #   from the FRONT axle it gives 0.732/1.525 = 48 %, so the 48 % is used.

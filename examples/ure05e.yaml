@@ -1,4 +1,4 @@
-# The URE05e damper study (S. van Rijk, TU Eindhoven 2010; seed 002, chapters 3-4) as a job.
+# The URE05e damper study (S. van Rijk, TU Eindhoven 2010, chapters 3-4) as a job.
 # The full-vehicle model of the study is not published: the vehicle file marks every assumed
 # value, and docs/validation-ure05e.md compares this job's windows with the study's.
 name: ure05e-2010

@@ -1,7 +1,7 @@
 # URE05e Formula Student car (University Racing Eindhoven, 2010).
 # Sources: S. van Rijk, "Optimization of the Damper Settings of the URE05e", TU Eindhoven
-# 2010 (seed 002), table 3.1 (quarter-car data) and chapter 4 (final damper window);
-# figures as collected in the project reference data (seed-data.md). "assumed" marks values
+# 2010, table 3.1 (quarter-car data) and chapter 4 (final damper window);
+# figures converted to SI (docs/references.md). "assumed" marks values
 # the study does not give.
 name: URE05e
 sprung_mass: 278.2                # [kg] 2 x (69.95 + 69.15), table 3.1 corner masses summed
@@ -26,7 +26,7 @@ front:
     lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
       model: magic_formula_simple # assumed
       nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
-      peak_friction: 1.6          # [-] assumed (FS slick, spec/vehicle.md example)
+      peak_friction: 1.6          # [-] assumed (FS slick, the docs/vehicle-file.md example)
       friction_load_sensitivity: -0.1   # [-] assumed
       cornering_stiffness: 25.0   # [1/rad] assumed (cornering stiffness / Fz0)
       cornering_stiffness_load_sensitivity: -0.3  # [-] assumed
@@ -54,7 +54,7 @@ rear:
     lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
       model: magic_formula_simple # assumed
       nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
-      peak_friction: 1.6          # [-] assumed (FS slick, spec/vehicle.md example)
+      peak_friction: 1.6          # [-] assumed (FS slick, the docs/vehicle-file.md example)
       friction_load_sensitivity: -0.1   # [-] assumed
       cornering_stiffness: 25.0   # [1/rad] assumed (cornering stiffness / Fz0)
       cornering_stiffness_load_sensitivity: -0.3  # [-] assumed

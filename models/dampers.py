@@ -1,6 +1,6 @@
 """Damper force–velocity laws: specs, exact and smooth forces, rates, batches.
 
-Conventions (spec/vehicle.md)
+Conventions (docs/vehicle-file.md)
 -----------------------------
 * Damper velocity ``v`` [m/s] is positive in **compression** (bump), negative in
   rebound. All parameters are given **at the damper shaft**.

@@ -229,7 +229,7 @@ class EighthCar:
     critical_damping_wheel, critical_damping_damper : float
         [N s/m] physical; at the damper it is MR^2 times the wheel value.
     critical_damping_spec : float
-        :math:`2\sqrt{k(m+b)}` with k at the damper (spec/vehicle.md convention) [N s/m].
+        :math:`2\sqrt{k(m+b)}` with k at the damper (docs/vehicle-file.md convention) [N s/m].
     damping_ratio : float
         Physical :math:`c_w/2\sqrt{k_w(m+b)}` [-].
     damping_ratio_spec : float
@@ -274,7 +274,7 @@ def eighth_car(mass, spring_rate, motion_ratio=1.0, damping=0.0, inertance=0.0, 
     Wheel rate :math:`k_w = k/MR^2`, wheel damping :math:`c_w = c/MR^2`,
     :math:`\zeta = c_w / 2\sqrt{k_w(m+b)}` (physical). The damper coefficient that
     makes :math:`\zeta = 1` is :math:`MR^2 \cdot 2\sqrt{k_w(m+b)} = MR\cdot 2\sqrt{k(m+b)}`.
-    spec/vehicle.md (the URE05e study's convention) quotes
+    docs/vehicle-file.md (the URE05e study's convention) quotes
     :math:`C_{crit} = 2\sqrt{k m}` with k at the damper, which is the physical value
     only for MR = 1; both are reported (``critical_damping_spec`` and
     ``damping_ratio_spec``).

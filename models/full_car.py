@@ -15,7 +15,7 @@ Wheels FL, FR, RL, RR at ``(x_i, y_i)`` = ``(a, +t_f/2), (a, -t_f/2), (-b, +t_r/
 (-b, -t_r/2)``. Roll ``phi`` is positive left side up, i.e. rolling towards the
 right side, which is what a left-hand turn does; pitch ``theta`` is positive nose
 down. The body point above corner i moves by ``z + y_i phi - x_i theta``. Damper
-velocity and force are positive in compression (spec/vehicle.md).
+velocity and force are positive in compression (docs/vehicle-file.md).
 
 Model
 -----
@@ -87,7 +87,7 @@ References
    ch. 16-18 (roll centres, geometric and elastic load transfer, roll gradient).
 .. [2] T. D. Gillespie, *Fundamentals of Vehicle Dynamics*, SAE, 1992, ch. 6, 8.
 .. [3] H. B. Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., 2012, ch. 1, 7.
-.. [4] L. Kostrzewski, MSc thesis, Wroclaw 2021 (seed 001), ch. 4: 7-DOF ride
+.. [4] L. Kostrzewski, MSc thesis, Wroclaw 2021, ch. 4: 7-DOF ride
    model with lateral dynamics, RT12e data.
 """
 

@@ -16,7 +16,8 @@ road)``, i.e. ``rh_f = rh_f0 + (z - a theta)``, ``rh_r = rh_r0 + (z + b theta)``
 References
 ----------
 .. [1] D. Nowlan, "Race Car Damping" part 4: bicycle model with aero derivatives.
-.. [2] Half-car (4-DOF) model, MSc thesis (seed 003), chapter 3.
+.. [2] Half-car (4-DOF) model with externally valved ("smart") dampers, MSc thesis
+   (docs/references.md), chapter 3.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """ISO 7401 lateral transient response metrics: step, pulse and sine-sweep steer.
 
-Step steer (spec/scenarios.md), for a response y(t) (yaw rate, lateral acceleration):
+Step steer (docs/scenarios.md), for a response y(t) (yaw rate, lateral acceleration):
 
 - time origin ``t0``: the instant the steering-wheel angle first reaches 50 % of
   its final value;
@@ -34,8 +34,9 @@ References
 .. [1] ISO 7401:2011, Road vehicles - Lateral transient response test methods -
    Open-loop test methods.
 .. [2] W. F. Milliken, D. L. Milliken, *Race Car Vehicle Dynamics*, SAE, 1995.
-.. [3] S. van Rijk, URE05e damper study (seed 002), section 3.4 (limits).
-.. [4] L. Kostrzewski, RT12e thesis (seed 001), sections 3.3 and 5.1.
+.. [3] S. van Rijk, *Optimization of the Damper Settings of the URE05e*, TU Eindhoven,
+   2010, section 3.4 (limits).
+.. [4] L. Kostrzewski, RT12e MSc thesis, Wroclaw, 2021, sections 3.3 and 5.1.
 """
 
 from __future__ import annotations

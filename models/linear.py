@@ -134,7 +134,7 @@ class Mode:
     energy_share: dict
 
     def to_dict(self) -> dict:
-        """JSON-friendly form (spec/interfaces.md)."""
+        """JSON-friendly form (docs/interfaces.md)."""
         return {
             "name": self.name,
             "eigenvalue": [float(self.eigenvalue.real), float(self.eigenvalue.imag)],

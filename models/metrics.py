@@ -1,4 +1,4 @@
-"""Ride metrics per wheel (spec/scenarios.md), accumulated chunk by chunk.
+"""Ride metrics per wheel (docs/scenarios.md), accumulated chunk by chunk.
 
 Definitions over the analysis window (after the settle time):
 

@@ -21,7 +21,7 @@ matrix and a *residual* force (damper law minus ``c0 v``, bump stop, tyre
 lift-off) that the stepping core (:mod:`models.core`, shared with the full car) feeds
 back as an input.
 
-Sign conventions (spec/vehicle.md): damper velocity and travel are positive in
+Sign conventions (docs/vehicle-file.md): damper velocity and travel are positive in
 compression, so ``travel = -s/MR`` and ``v_d = -s'/MR``; the damper force has the
 sign of its velocity and pushes body and wheel apart in compression; wheel rate
 ``k/MR^2``, wheel damping ``c/MR^2``, wheel force ``F_damper/MR``.

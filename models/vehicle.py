@@ -1,4 +1,4 @@
-"""The vehicle file format (spec/vehicle.md): schema, validation, overrides.
+"""The vehicle file format (docs/vehicle-file.md): schema, validation, overrides.
 
 A vehicle is one YAML or JSON document in SI units. Unknown keys are rejected with
 an error naming the key and the allowed ones; physical ranges are enforced; every

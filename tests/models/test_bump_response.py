@@ -2,7 +2,7 @@
 
 References: the closed-form second-order step (Ogata, Modern Control Engineering,
 section 5-3: overshoot exp(-pi zeta / sqrt(1 - zeta^2))); the half-car test rig of
-seed 003 (200 kg, 26.042 kg m^2, a = b = 0.625 m, k 50 kN/m, c 1814 N s/m, mu
+the smart-damper thesis (200 kg, 26.042 kg m^2, a = b = 0.625 m, k 50 kN/m, c 1814 N s/m, mu
 19 kg, kt 151.5 kN/m, ct 1400 N s/m, 1.6 m/s over a 0.34 m x 0.06 m half-sine
 bump), whose measured passive settling time is 1.3 s (front bump) and whose rear
 wheel meets the bump 0.78 s after the front.
@@ -18,7 +18,7 @@ from damperopt.models.ride import simulate
 from damperopt.models.scenarios import parse_scenario, run_scenario
 from damperopt.models.vehicle import load_vehicle
 
-# URE05e corner data (seed 002, table 3.1: ms 69.95/69.15 kg, mu 8.5/8.75 kg, k 61000 N/m at the
+# URE05e corner data (van Rijk 2010, table 3.1: ms 69.95/69.15 kg, mu 8.5/8.75 kg, k 61000 N/m at the
 # damper, MR 2, kt 124496 N/m); wheelbase 1.6 m and pitch inertia 95 kg m^2 assumed.
 _corner = {"spring_rate": 61000.0, "motion_ratio": 2.0, "tyre": {"vertical_rate": 124496.0, "vertical_damping": 0.0},
            "damper": {"model": "dual_rate", "c": 3000.0, "e_d": 0.3, "knee": 0.05, "c_high": 1500.0}}

@@ -44,7 +44,7 @@ def test_sign_convention_and_odd_symmetry():
 
 
 def test_rebound_stronger_when_e_d_positive():
-    """e_d > 0 means rebound coefficient c(1+e_d) above compression c(1-e_d) (spec/vehicle.md)."""
+    """e_d > 0 means rebound coefficient c(1+e_d) above compression c(1-e_d) (docs/vehicle-file.md)."""
     law = DualRateDamper(c=3000, e_d=0.3, knee=0.05, c_high=1500)
     assert damping_rate(law, -0.01) == pytest.approx(3900)
     assert damping_rate(law, 0.01) == pytest.approx(2100)
@@ -68,7 +68,7 @@ def test_progressive_low_speed_shape():
 
 @pytest.mark.parametrize("c, e_d", [(3000, 0.2), (3000, 0.6), (4000, 0.2), (4000, 0.6)])
 def test_ure05e_window_corners(c, e_d):
-    """URE05e final specification (seed 002 ch. 4; reference/seed-data.md): c 3000-4000 and
+    """URE05e final specification (van Rijk 2010, ch. 4): c 3000-4000 and
     e_d 0.2-0.6 give low-speed rebound 3600-6400 and compression 1200-3200 N s/m. Exact
     arithmetic, so the tolerance is round-off only."""
     fw = to_four_way(DualRateDamper(c=c, e_d=e_d, knee=0.05, c_high=1500))

@@ -1,4 +1,4 @@
-"""Eighth car (seed 004, S. Rath, "1/8 Car Single DOF Vibration Model Study with
+"""Eighth car (S. Rath, "1/8 Car Single DOF Vibration Model Study with
 Inertance", IUPUI): first-principles SI figures for the paper's four vehicles,
 closed-form step and free response, transmissibility, root locus, Coulomb damping.
 

@@ -1,5 +1,5 @@
 """``damperopt simulate --model full``: JSON keys per wheel (FL, FR, RL, RR) and handling keys
-(spec/interfaces.md, spec/scenarios.md); a bad scenario exits 2 with the field named."""
+(docs/interfaces.md, docs/scenarios.md); a bad scenario exits 2 with the field named."""
 
 import json
 from pathlib import Path

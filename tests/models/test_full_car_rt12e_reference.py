@@ -1,4 +1,4 @@
-"""RT12e (examples/rt12e_vehicle.yaml) against the thesis' step steer (seed 001, section 5).
+"""RT12e (examples/rt12e_vehicle.yaml) against the thesis' step steer (Kostrzewski 2021, section 5).
 
 Published: 35 deg steering-wheel angle at 30 km/h with a 0.15 s input "targets an 8 m
 radius" (11 deg front wheel angle); yaw-rate overshoot 2.78-3.1 % and lateral

@@ -1,6 +1,6 @@
 """Full car: static equilibrium, steady skidpad against closed forms, bicycle-model yaw gain, mirror symmetry.
 
-Provenance: the vehicle is the URE05e example (examples/ure05e_vehicle.yaml; seed 002
+Provenance: the vehicle is the URE05e example (examples/ure05e_vehicle.yaml; van Rijk 2010,
 table 3.1 corner data, handling keys assumed). The references are closed forms
 derived by hand in this file (not the package's own helper):
 

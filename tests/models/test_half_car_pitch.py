@@ -1,7 +1,6 @@
-"""Half car: bounce/pitch decoupling, aero derivatives, wheelbase delay, seed 003 step.
+"""Half car: bounce/pitch decoupling, aero derivatives, wheelbase delay, the smart-damper thesis' step.
 
-Seed 003 (half-car smart-damper MSc thesis, table 6-1, via the project reference
-data): sprung mass 730 kg, pitch inertia 2460 kg m^2, a = 1.011 m, b = 1.803 m,
+The half-car smart-damper MSc thesis (docs/references.md), table 6-1: sprung mass 730 kg, pitch inertia 2460 kg m^2, a = 1.011 m, b = 1.803 m,
 k 19960/17500 N/m, c 1290/1620 N s/m, mu 40/35.5 kg, kt 175500 N/m, no tyre
 damping; the thesis's passive response to a 0.1 m front step "approaches rest at
 about 2.6323 s" (read from its Simulink plot; its settling criterion is not stated).
@@ -119,7 +118,7 @@ def test_rear_wheel_sees_front_input_delayed_and_seed003_step():
     m2 = response_metrics(t[:n], z, target=target, t_start=0.1, tolerance=0.02)
     m5 = response_metrics(t[:n], z, target=target, t_start=0.1, tolerance=0.05)
     assert abs(m2["steady_state_error"][0]) < 5e-4  # tail still ringing at 6 s: 0.5 % of the step
-    # Disagreement recorded: with the 2 % band of spec/scenarios.md the CG heave settles in 3.8 s;
+    # Disagreement recorded: with the 2 % band of docs/scenarios.md the CG heave settles in 3.8 s;
     # the thesis's 2.63 s matches a 5 % band (2.56 s here, within 5 %). Tolerance 5 %: the
     # thesis value is read from its plot and its band is not stated.
     assert float(m2["settling_time"][0]) == pytest.approx(3.8, abs=0.1)

@@ -1,8 +1,8 @@
 """State-space references: Nowlan's quarter-car example, Lyapunov vs spectral RMS.
 
 Provenance: D. Nowlan, "Race Car Damping" part 3 (Racecar Engineering /
-ChassisSim), equation (9) and its eigenvalues as collected in the project's
-reference data (seed 000): A = [[-16.7,-200,16.7,200],[1,0,0,0],
+ChassisSim), equation (9) and its eigenvalues as read from the article
+(docs/references.md): A = [[-16.7,-200,16.7,200],[1,0,0,0],
 [250,3000,-250,-18000],[0,0,1,0]], x = [xb', xb, xw', xw], eigenvalues -164.84,
 -88.23, -6.818 +- 12.641i (the article's text calls the fastest mode "164.7").
 """

@@ -114,7 +114,7 @@ def test_statistical_linearisation_within_5_percent_of_time_domain():
 
 
 def test_ure05e_damping_sweep_minima():
-    """URE05e quarter car (seed 002, table 3.1 and section 3.2): ms 69.95 kg, mu 8.5 kg, k 61 kN/m at
+    """URE05e quarter car (van Rijk 2010, table 3.1 and section 3.2): ms 69.95 kg, mu 8.5 kg, k 61 kN/m at
     the damper, MR 2, kt 124496 N/m; road S(n) = 2e-6 n^-2 at 20 m/s; c swept 1000-8000 N s/m.
 
     The study reports the minimum of tyre-load RMS at 3200 N s/m and of body acceleration at

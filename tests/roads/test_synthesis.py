@@ -50,7 +50,7 @@ def test_any_waviness_and_band(w):
 
 
 def test_psd_kind_is_the_ure05e_form():
-    """S(n) = c n^-2 with c = 2e-6 m (seed 002 eq. 3.1) is Gd(n0) = c / n0^2 = 2e-4 m^3."""
+    """S(n) = c n^-2 with c = 2e-6 m (van Rijk 2010, eq. 3.1) is Gd(n0) = c / n0^2 = 2e-4 m^3."""
     road = generate({"kind": "psd", "c": 2e-6, "w": 2, "length": 1234, "seed": 1})
     assert road.target == pytest.approx((2e-4, 2.0))
     assert road.x[-1] == pytest.approx(1234.0)
