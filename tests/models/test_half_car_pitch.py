@@ -1,6 +1,7 @@
 """Half car: bounce/pitch decoupling, aero derivatives, wheelbase delay, the smart-damper thesis' step.
 
-The half-car smart-damper MSc thesis (docs/references.md), table 6-1: sprung mass 730 kg, pitch inertia 2460 kg m^2, a = 1.011 m, b = 1.803 m,
+The half-car smart-damper MSc thesis (docs/references.md), table 6-1: sprung mass 730 kg,
+pitch inertia 2460 kg m^2, a = 1.011 m, b = 1.803 m,
 k 19960/17500 N/m, c 1290/1620 N s/m, mu 40/35.5 kg, kt 175500 N/m, no tyre
 damping; the thesis's passive response to a 0.1 m front step "approaches rest at
 about 2.6323 s" (read from its Simulink plot; its settling criterion is not stated).
