@@ -55,7 +55,7 @@ CONVENTIONS = {
 
 
 def critical_damping_physical(spring_rate, sprung_mass, motion_ratio):
-    """Physical critical damping of a corner as a coefficient at the damper [N s/m].
+    r"""Physical critical damping of a corner as a coefficient at the damper [N s/m].
 
     Parameters
     ----------
