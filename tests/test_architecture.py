@@ -297,14 +297,18 @@ def test_interfaces_doc_lists_every_command_and_option():
 
 
 def test_interfaces_doc_lists_every_route():
+    import importlib
+    import pkgutil
+
     from fastapi.routing import APIRoute
 
-    from damperopt.api.web.routes import analyse, health, jobs
+    import damperopt.api.web.routes as routes_pkg
 
     doc = (ROOT / "docs" / "interfaces.md").read_text(encoding="utf-8")
     norm = lambda p: re.sub(r"\{[^}]*\}", "{}", p.split("?")[0])  # noqa: E731
     documented = {(m, norm(p)) for m, p in re.findall(r"`(GET|POST|PUT|PATCH|DELETE) (/[^`\s]*)`", doc)}
-    routes = {(m, norm(r.path)) for mod in (jobs, analyse, health) for r in mod.router.routes
+    modules = [importlib.import_module(m.name) for m in pkgutil.iter_modules(routes_pkg.__path__, routes_pkg.__name__ + ".")]
+    routes = {(m, norm(r.path)) for mod in modules for r in getattr(mod, "router").routes
               if isinstance(r, APIRoute) for m in r.methods}
     assert len(routes) >= 10
     assert routes <= documented, f"routes missing from docs/interfaces.md: {sorted(routes - documented)}"
