@@ -115,21 +115,30 @@ def main(argv: list[str] | None = None) -> int:
         send({"error": {"code": "invalid_job", "message": str(exc)}})
         return 3
     except OSError as exc:
-        if exc.errno not in STORAGE_ERRNOS:
-            traceback.print_exc()
-            send({"error": {"code": "error", "message": f"{type(exc).__name__}: {exc}"}})
-            return 4
-        from damperopt.api.service.jobspec import storage_message
+        # the verdict first: the log may be on the very disk that failed
+        if exc.errno in STORAGE_ERRNOS:
+            from damperopt.api.service.jobspec import storage_message
 
-        traceback.print_exc()
-        send({"error": {"code": "storage", "message": storage_message(exc, args.results_root or args.out.parent)}})
-        return 5
+            send({"error": {"code": "storage",
+                            "message": storage_message(exc, args.results_root or args.out.parent, args.out)}})
+            _log_traceback()
+            return 5
+        send({"error": {"code": "error", "message": f"{type(exc).__name__}: {exc}"}})
+        _log_traceback()
+        return 4
     except Exception as exc:  # noqa: BLE001 - reported to the supervisor, traceback to the log
-        traceback.print_exc()
         code = "job_failed" if isinstance(exc, failures) else "error"
         send({"error": {"code": code, "message": f"{type(exc).__name__}: {exc}"}})
+        _log_traceback()
         return 4
 
+
+def _log_traceback() -> None:
+    try:
+        traceback.print_exc()
+        sys.stderr.flush()
+    except OSError:  # the log's disk is full or read-only: the verdict has been sent
+        pass
 
 if __name__ == "__main__":  # pragma: no cover - run as a process
     sys.exit(main())

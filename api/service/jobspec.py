@@ -99,9 +99,10 @@ def load_result(result_dir: Path) -> dict:
     return finite(json.loads(text))
 
 
-def storage_message(exc: OSError, root: Path) -> str:
-    """``path: [Errno n] text`` with the path relative to the results root (never an absolute path)."""
-    name = exc.filename
+def storage_message(exc: OSError, root: Path, where: Path | None = None) -> str:
+    """``path: [Errno n] text`` with the path relative to the results root (never an absolute
+    path); ``where`` (the folder being written) when the error names no file (a failed write)."""
+    name = exc.filename if exc.filename is not None else where
     shown = "?"
     if name is not None:
         try:

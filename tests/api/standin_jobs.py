@@ -1,7 +1,7 @@
 """A stand-in for the optimiser's job contract, for tests of the worker machinery only.
 
 Its :data:`RUNNER` is loaded by entry point (``standin_jobs:RUNNER``) in the worker's
-child process, so ``tests/api`` must be on the child's ``PYTHONPATH``. Not a test module. A document ``{"name": ..., "mode": ok|nan|error|invalid|sleep, "seconds": s}``.
+child process, so ``tests/api`` must be on the child's ``PYTHONPATH``. Not a test module. A document ``{"name": ..., "mode": ok|nan|error|invalid|sleep|env|big, "seconds": s}``.
 """
 
 from __future__ import annotations
@@ -52,6 +52,12 @@ def run_job(job, out_dir, progress=None, n_jobs=1, backend="loky", scheduler=Non
     result = {"name": job.name, "spec_hash": spec_hash(job), "evaluations": 4,
               "objective": float("nan") if mode == "nan" else 0.5, "windows": {"front": {"c": [1.0, float("inf")]}},
               "artifacts": [], "backend": backend}
+    if mode == "big":  # a result that needs room on the disk (written after the sleeps)
+        result["padding"] = "x" * (4 * 1024 * 1024)
+    if mode == "env":
+        import os
+
+        result["env"] = sorted(os.environ)
     (out / "result.json").write_text(json.dumps(result))  # a careless runner: NaN and Infinity in the file
     return result
 

@@ -1,7 +1,7 @@
 """``GET /v1/health``: no authentication; what a job needs, checked for real.
 
-``writable`` is a real write (a row inserted and deleted in one transaction), not a
-``SELECT 1``; ``free_bytes`` the free space of the results folder's disk; ``workers`` the
+``writable`` is a real write to the store (a row inserted and deleted in one transaction,
+not a ``SELECT 1``) and to the results folder (a file created and removed); ``free_bytes`` the free space of the results folder's disk; ``workers`` the
 live worker slots. ``ok`` when all three are fine, ``degraded`` (200) when the API answers
 but a job could not run or be recorded now, ``down`` (503) when the store cannot be read.
 """
@@ -9,6 +9,7 @@ but a job could not run or be recorded now, ``down`` (503) when the store cannot
 from __future__ import annotations
 
 import shutil
+import uuid
 
 from fastapi import APIRouter
 from fastapi.responses import JSONResponse
@@ -59,6 +60,14 @@ def health(store: StoreDep, settings: SettingsDep):
     except Exception as exc:  # noqa: BLE001
         writable = False
         reasons.append(f"job store: {exc.reason if isinstance(exc, StoreUnavailable) else type(exc).__name__}")
+    probe = settings.results_dir / f".health-probe-{uuid.uuid4().hex[:8]}"
+    try:
+        settings.results_dir.mkdir(parents=True, exist_ok=True)
+        probe.write_bytes(b"x")
+        probe.unlink()
+    except OSError as exc:
+        writable = False
+        reasons.append(f"results folder: [Errno {exc.errno}] {exc.strerror}")
     if free is not None and free < settings.min_free_bytes:
         reasons.append(f"results disk: {free} bytes free, below {settings.min_free_bytes} (DAMPEROPT_MIN_FREE_BYTES)")
     if n == 0:
