@@ -430,14 +430,9 @@ class RevalvingSheet:
                 f"damping ratios: {CONVENTIONS[PHYSICAL]}"]
 
     def to_csv(self) -> str:
-        """The table with ``#`` comment lines of header facts (``pandas.read_csv(..., comment='#')``)."""
+        """The table alone, one row per axle and velocity (a plain CSV any spreadsheet or dyno
+        tool reads; the header facts are in the JSON, Markdown and PDF)."""
         buf = io.StringIO()
-        for line in self._header_lines():
-            buf.write(f"# {line}\n")
-        for a in self.axles:
-            buf.write(f"# {a.axle}: {a.header['status']}; " + "; ".join(
-                f"{p} {_fmt(d['recommended'])} ({_fmt(d['min'])}..{_fmt(d['max'])}, {d['tolerance_from']})"
-                for p, d in a.header["parameters"].items()) + "\n")
         self.to_frame().to_csv(buf, index=False, lineterminator="\n")
         return buf.getvalue()
 

@@ -69,7 +69,7 @@ def test_every_format_carries_the_same_numbers(quarter, tmp_path):
     sheet = revalving_sheet(doc)
     rows = [r for a in sheet.axles for r in a.rows]
     # CSV (what optimise wrote, and export writes the same)
-    csv = pd.read_csv(out / "revalving.csv", comment="#")
+    csv = pd.read_csv(out / "revalving.csv")
     assert list(csv.columns) == list(SHEET_COLUMNS)
     assert csv.to_dict("records") == rows
     assert main(["export", str(out / "result.json"), "--format", "csv", "--out", str(tmp_path / "x.csv")]) == 0
