@@ -54,7 +54,8 @@ def free_port() -> int:
 def start_server(tmp: Path, workers: int) -> tuple[subprocess.Popen, str]:
     port = free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("DAMPEROPT_")}
-    env.update(DAMPEROPT_RESULTS_DIR=str(tmp / f"results-{workers}"), DAMPEROPT_POLL_S="0.1")
+    env.update(DAMPEROPT_RESULTS_DIR=str(tmp / f"results-{workers}"), DAMPEROPT_POLL_S="0.1",
+               DAMPEROPT_MAX_QUEUED_PER_CLIENT="100000", DAMPEROPT_MAX_QUEUED="100000")  # one client submits them all
     p = subprocess.Popen([sys.executable, "-m", "damperopt.api.cli", "serve", "--port", str(port), "--workers", str(workers),
                           "--log-level", "warning"], env=env, cwd=ROOT, stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)
