@@ -57,24 +57,24 @@ def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e
     slice would cost a reference count). ``bins``: int64 scratch of length >= L."""
     rf, ra, rtr, rv = rows[0, w], rows[1, w], rows[2, w], rows[3, w]
     for j in range(L):
-        b = b0 + j
+        b = np.uint64(b0 + j)
         fzd = src[t, rf, j] - static[w, b]
         s[0, w, b] += fzd
         ss[0, w, b] += fzd * fzd
     for j in range(L):
-        b = b0 + j
+        b = np.uint64(b0 + j)
         a = src[t, ra, j]
         s[1, w, b] += a
         ss[1, w, b] += a * a
     for j in range(L):
-        b = b0 + j
+        b = np.uint64(b0 + j)
         tr = src[t, rtr, j]
         s[2, w, b] += tr
         ss[2, w, b] += tr * tr
         at = abs(tr)
         peak[w, b] = at if at > peak[w, b] else peak[w, b]
     for j in range(L):
-        b = b0 + j
+        b = np.uint64(b0 + j)
         v = src[t, rv, j]
         s[3, w, b] += v
         ss[3, w, b] += v * v
@@ -96,7 +96,7 @@ def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e
         for j in range(L):
             bins[j] = _searchsorted_right(edges, src[t, rv, j])
     for j in range(L):
-        hist[w, b0 + j, bins[j]] += 1.0
+        hist[w, np.uint64(b0 + j), bins[j]] += 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -144,7 +144,7 @@ def _form_block(row, col, val, src, dst, b0, L):
                     dst[r, j] += (v0 * src[c0, j] + v1 * src[c1, j]) + (v2 * src[c2, j] + v3 * src[c3, j])
             else:
                 for j in range(L):
-                    b = b0 + j
+                    b = np.uint64(b0 + j)
                     dst[r, j] += (val[e, b] * src[c0, j] + val[e + 1, b] * src[c1, j]) \
                         + (val[e + 2, b] * src[c2, j] + val[e + 3, b] * src[c3, j])
         elif g == 2:
@@ -155,7 +155,7 @@ def _form_block(row, col, val, src, dst, b0, L):
                     dst[r, j] += v0 * src[c0, j] + v1 * src[c1, j]
             else:
                 for j in range(L):
-                    b = b0 + j
+                    b = np.uint64(b0 + j)
                     dst[r, j] += val[e, b] * src[c0, j] + val[e + 1, b] * src[c1, j]
         else:
             if shared:
@@ -164,7 +164,7 @@ def _form_block(row, col, val, src, dst, b0, L):
                     dst[r, j] += v0 * src[c0, j]
             else:
                 for j in range(L):
-                    dst[r, j] += val[e, b0 + j] * src[c0, j]
+                    dst[r, j] += val[e, np.uint64(b0 + j)] * src[c0, j]
         e += g
 
 
@@ -314,7 +314,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
     fb = ib.view(np.float64)
     for i in range(n):
         for j in range(L):
-            ze[i, j] = x[i, b0 + j]
+            ze[i, j] = x[i, np.uint64(b0 + j)]
     for t in range(T):
         k = k0 + t
         for i in range(m):
@@ -324,7 +324,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     ze[n + i, j] = uv
             else:
                 for j in range(L):
-                    ze[n + i, j] = U[k, i, b0 + j]
+                    ze[n + i, j] = U[k, i, np.uint64(b0 + j)]
         # damper velocities and slip angles, linear in the state
         va[:, :] = 0.0
         _form_block(Vr, Vc, Vv, ze, va, b0, L)
@@ -342,7 +342,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     xa[j] = vt * inv_vs
                 _asinh_lanes(xa, ua, ib, fb, L)
                 for j in range(L):
-                    b = b0 + j
+                    b = np.uint64(b0 + j)
                     fi = (ua[j] + umax) * scale
                     fc = fi if fi >= 0.0 else 0.0
                     fc = fc if fc <= hi else hi
@@ -356,7 +356,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     fd[j] = 0.0
             # reads of ze and writes to separate work arrays: the loop vectorises
             for j in range(L):
-                b = b0 + j
+                b = np.uint64(b0 + j)
                 bs = -ze[si, j] * inv_mr[i, b] - gap[i, b]
                 f = fd[j] + kbs[i, b] * (bs if bs > 0.0 else 0.0)
                 rs[j] = f * inv_mr[i, b]
@@ -372,7 +372,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                 # lateral tyre law (models.tyres.lateral_force, same operation order) in
                 # three vectorised passes: coefficients, atan, sin
                 for j in range(L):
-                    b = b0 + j
+                    b = np.uint64(b0 + j)
                     al = va[nc + i, j]
                     fzc = fzp[j]
                     dfz = (fzc - ty_fz0[i, b]) / ty_fz0[i, b]
@@ -390,10 +390,10 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     xa[j] = Bc * al
                 _atan_lanes(xa, ua, L)
                 for j in range(L):
-                    xa[j] = ty_shape[i, b0 + j] * ua[j]
+                    xa[j] = ty_shape[i, np.uint64(b0 + j)] * ua[j]
                 _sin_lanes(xa, ua, L)
                 for j in range(L):
-                    b = b0 + j
+                    b = np.uint64(b0 + j)
                     al = va[nc + i, j]
                     fy = rs[j] if ty_lin[i, b] else rt[j] * ua[j]
                     if ty_mf[i, b, 0] > 0.0:  # a property file's Magic Formula (models.tyres, 'tir')
@@ -411,7 +411,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                             y[o, j] += c
                     else:
                         for j in range(L):
-                            y[o, j] += Oconst[o, b0 + j]
+                            y[o, j] += Oconst[o, np.uint64(b0 + j)]
             else:
                 for o in range(p):
                     if shared_c:
@@ -420,12 +420,12 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                             y[o, j] = c
                     else:
                         for j in range(L):
-                            y[o, j] = Oconst[o, b0 + j]
+                            y[o, j] = Oconst[o, np.uint64(b0 + j)]
                 _form_block(Or, Oc, Ov, ze, y, b0, L)
             if keep_y:
                 for o in range(p):
                     for j in range(L):
-                        Y[t, o, b0 + j] = y[o, j]
+                        Y[t, o, np.uint64(b0 + j)] = y[o, j]
             if acc_on and k >= acc_from:
                 for w in range(nw):
                     _acc_lanes(w, b0, L, y3, 0, acc_cols, static, s, ss, lift, peak, hist, edges, e0, inv_de,
@@ -442,7 +442,7 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
     bad = 0
     for i in range(n):
         for j in range(L):
-            x[i, b0 + j] = ze[i, j]
+            x[i, np.uint64(b0 + j)] = ze[i, j]
             if not abs(ze[i, j]) <= limit:
                 bad = 1
     return bad
