@@ -241,7 +241,7 @@ class Supervisor:
                 return None
             if self._stop.wait(delay):
                 return None
-            delay = min(delay * 2, 5.0)
+            delay = min(delay * 2, 1.0)  # retry promptly once it heals: well within a lease
 
     # -- one attempt -------------------------------------------------------------------
     def _start_child(self, job: JobRecord, job_dir: Path) -> _Attempt:

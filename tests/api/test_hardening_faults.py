@@ -252,3 +252,27 @@ def test_insecure_exposure_warns_at_every_start(tmp_path, helpers, insecure):
         p.wait(20)
     warned = "WITHOUT a token (--insecure)" in log.read_text()
     assert warned is insecure, log.read_text()
+
+
+@pytest.mark.slow
+def test_a_completion_the_store_cannot_take_is_retried_not_rerun(rig, tmp_path):
+    """The store turns read-only while the attempt finishes (the in-process storage shim): the
+    supervisor keeps the result and retries the completion; once the store heals the job is
+    ``succeeded`` at attempt 1 (before: run three times, then ``worker_lost``)."""
+    import importlib.util
+    import time
+
+    spec = importlib.util.spec_from_file_location("_hi", HERE / "test_hardening_inputs.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    store, sup, submit, wait = rig(tmp_path / "results")
+    shim = mod.ReadOnlyShim(store)
+    jid = submit(name="late", seconds=0.15)
+    wait(jid, {JobStatus.RUNNING})
+    shim.on = True
+    time.sleep(1.6)  # the child finishes meanwhile; every write fails (within the 3 s lease)
+    shim.on = False
+    job = wait(jid, {JobStatus.SUCCEEDED, JobStatus.FAILED, JobStatus.QUEUED}, timeout=20)
+    assert job.status is JobStatus.SUCCEEDED and job.attempt == 1, (job.status, job.error_message)
+    assert [t.to_status for t in store.history(jid)].count(JobStatus.RUNNING) == 1
+    assert (tmp_path / "results" / job.result_path / "result.json").is_file()

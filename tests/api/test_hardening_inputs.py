@@ -282,14 +282,12 @@ class ReadOnlyShim:
     fails on a read-only database file (what a chmod or a remount does; root ignores chmod)."""
 
     def __init__(self, store: JobStore, message: str = "attempt to write a readonly database"):
-        self.on, self.message, self.connections = False, message, set()
+        self.on, self.message = False, message
         sa.event.listen(store.engine, "before_cursor_execute", self._check)
 
     def _check(self, conn, cursor, statement, *args):
         head = statement.lstrip().split(None, 1)[0].upper()
-        if self.on and head in ("INSERT", "UPDATE", "DELETE", "BEGIN") and "IMMEDIATE" in statement.upper() \
-                or self.on and head in ("INSERT", "UPDATE", "DELETE"):
-            self.connections.add(id(conn.connection.dbapi_connection))
+        if self.on and head in ("INSERT", "UPDATE", "DELETE"):
             raise sqlite3.OperationalError(self.message)
 
 
