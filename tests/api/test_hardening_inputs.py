@@ -328,3 +328,26 @@ def test_a_connection_error_resets_the_pool(tmp_path):
     store.create_job(name="a", spec={"name": "a"}, spec_hash="h")
     assert len(seen) > len(first)  # a fresh connection, not the one that saw the fault
     store.dispose()
+
+
+def test_the_cli_reads_a_csv_road_relative_to_the_job_file(tmp_path, job_doc):
+    """The command line keeps reading local files: the path is relative to the job file, and
+    its content goes into the job (the hash covers it; the service would never read it)."""
+    import yaml
+
+    from damperopt.errors import InputError
+    from damperopt.optimizer.jobs import load_job, spec_hash
+
+    (tmp_path / "roads").mkdir()
+    (tmp_path / "roads" / "measured.csv").write_text(CSV)
+    doc = job_doc()
+    doc["scenarios"][0]["road"] = {"kind": "csv", "path": "roads/measured.csv"}
+    (tmp_path / "job.yaml").write_text(yaml.safe_dump(doc))
+    job = load_job(tmp_path / "job.yaml")
+    assert job.scenarios[0].road == {"kind": "csv", "content": CSV}
+    inline = dict(doc, scenarios=[dict(doc["scenarios"][0], road={"kind": "csv", "content": CSV})])
+    (tmp_path / "inline.yaml").write_text(yaml.safe_dump(inline))
+    assert spec_hash(load_job(tmp_path / "inline.yaml")) == spec_hash(job)
+    (tmp_path / "roads" / "measured.csv").unlink()
+    with pytest.raises(InputError, match=r"scenarios\.0\.road\.path = 'roads/measured.csv': cannot be read"):
+        load_job(tmp_path / "job.yaml")
