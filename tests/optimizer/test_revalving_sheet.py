@@ -162,6 +162,11 @@ def test_sheet_in_clicks_from_the_vehicles_click_map(job_doc, tmp_path):
     assert cl["window"]["window"] == w
     md = (tmp_path / "revalving.md").read_text()
     assert "clicks, low_speed adjuster (sets c)" in md and "None" not in md
+    from damperopt.api.cli.commands.optimise import format_windows
+
+    table = format_windows(res)       # what optimise prints: the windows, also in clicks
+    tol = cl["tolerance"]["clicks"]
+    assert re.search(rf"front\s+clicks low_speed \(tolerance\)\s+{tol[0]}\s+{tol[-1]}\s+click", table)
 
 
 def test_plot_zeta_one_line_is_physical_critical_damping(quarter):

@@ -37,8 +37,25 @@ def format_windows(result: dict) -> str:
                 rows.append((axle, k, f"{v[0]:.4g}", f"{v[1]:.4g}", unit))
         for k, v in w.get("damping_ratio", {}).items():
             rows.append((axle, f"zeta {k} (physical)", f"{v[0]:.3g}", f"{v[1]:.3g}", "-"))
+        rows += _click_rows(result, axle)
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
     return "\n".join("  ".join(c.ljust(widths[i]) for i, c in enumerate(r)) for r in rows)
+
+
+def _click_rows(result: dict, axle: str) -> list[tuple[str, ...]]:
+    """The window and the tolerance band in clicks, where the axle has a click map (the revalving sheet's)."""
+    from damperopt.optimizer.revalving import revalving_sheet
+
+    if not result.get("revalving", {}).get("axles", {}).get(axle, {}).get("header", {}).get("click_maps"):
+        return []
+    sheet = {a.axle: a for a in revalving_sheet(result).axles}
+    rows = []
+    for k, c in sheet[axle].header.get("clicks", {}).items():
+        for what in ("window", "tolerance"):
+            cl = c[what]["clicks"]
+            rows.append((axle, f"clicks {k} ({what})", str(cl[0]) if cl else "-", str(cl[-1]) if cl else "-",
+                         "click" if cl else "not reachable"))
+    return rows
 
 
 def run(args: argparse.Namespace) -> int:
