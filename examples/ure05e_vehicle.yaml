@@ -9,21 +9,31 @@ wheelbase: 1.60                   # [m] assumed (typical FS car)
 weight_distribution_front: 0.503  # [-] 69.95 / (69.95 + 69.15), table 3.1
 cg_height: 0.30                   # [m] assumed
 inertia: {roll: 25.0, pitch: 95.0, yaw: 110.0}   # [kg m^2] assumed
-steering_ratio: 4.5               # [-] assumed
+steering_ratio: 4.5               # [-] assumed: the study gives none. An FS rack is quick (4-6): the
+                                  # hairpin (R ~ 4.5 m, ~20 deg Ackermann) must be reached within about
+                                  # +-100 deg of wheel, hands not crossed. At 4.5 the study's 90 deg J-turn
+                                  # is a 20 deg road-wheel step, past the tyres: it spins (docs/validation-ure05e.md)
 front:
   track: 1.20                     # [m] assumed
   corner_sprung_mass: 69.95       # [kg] table 3.1, front
   unsprung_mass: 8.5              # [kg] table 3.1, front
   spring_rate: 61000              # [N/m] table 3.1, at the damper
   motion_ratio: 2.0               # [-] chapter 2: wheel travel twice the damper travel
-  anti_roll_stiffness: 0          # [N m/rad] assumed (bar not modelled in the quarter car)
+  anti_roll_stiffness: 42100      # [N m/rad] assumed, derived: ch. 2 says both axles have a bar; ch. 5.2.1
+                                  # measured front roll 0.6 deg max with the softest front bar (1.8 deg without).
+                                  # At an assumed 1.5 g (the skidpad's 1.49 g) the front's share of the roll
+                                  # moment, 0.503 m a_y (h - h_rc) = 556 N m, over 0.6 deg is 927 N m/deg; less
+                                  # the springs' 192 N m/deg (15250 N/m at the wheel, track 1.2 m) leaves
+                                  # 735 N m/deg = 42100 N m/rad (RT12e, seed 001: 727 N m/deg front)
   roll_centre_height: 0.03        # [m] assumed
+  anti_dive: 0.0                  # [-] assumed: the study gives no geometry; 0 = the springs carry all pitch transfer
+  anti_squat: 0.0                 # [-] assumed, as anti_dive
   damper_stroke: 0.050            # [m] assumed
   tyre:
     radius: 0.23                  # [m] assumed
     vertical_rate: 124496         # [N/m] table 3.1
     vertical_damping: 0           # [N s/m] assumed
-    lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
+    lateral:                      # the study gives no lateral tyre data (it cites Hopmans 2009, unpublished): all assumed
       model: magic_formula_simple # assumed
       nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
       peak_friction: 1.6          # [-] assumed (FS slick, the docs/vehicle-file.md example)
@@ -44,14 +54,20 @@ rear:
   unsprung_mass: 8.75             # [kg] table 3.1, rear
   spring_rate: 61000              # [N/m] table 3.1
   motion_ratio: 2.0               # [-] chapter 2
-  anti_roll_stiffness: 0          # [N m/rad] assumed
+  anti_roll_stiffness: 46000      # [N m/rad] assumed: ch. 3 (skidpad) finds the rear the more roll-stiff;
+                                  # ch. 5.2.1 gives no rear figure ("does not increase very much" without the
+                                  # front bar). Rear total 1.08 x the front's (995 vs 927 N m/deg): "more" by the
+                                  # least assumption; with the assumed tyres a rear much stiffer than that
+                                  # (e.g. the RT12e's ratio, 1.43) slides the car on the skidpad at 1.1 g
   roll_centre_height: 0.03        # [m] assumed
+  anti_dive: 0.0                  # [-] assumed: the study gives no geometry; 0 = the springs carry all pitch transfer
+  anti_squat: 0.0                 # [-] assumed, as anti_dive
   damper_stroke: 0.050            # [m] assumed
   tyre:
     radius: 0.23                  # [m] assumed
     vertical_rate: 124496         # [N/m] table 3.1
     vertical_damping: 0           # [N s/m] assumed
-    lateral:                      # handling keys (issue 5); the study gives no tyre data: all assumed
+    lateral:                      # the study gives no lateral tyre data (it cites Hopmans 2009, unpublished): all assumed
       model: magic_formula_simple # assumed
       nominal_load: 700           # [N] assumed (about the static corner load, 69.95 kg sprung + 8.5 kg unsprung)
       peak_friction: 1.6          # [-] assumed (FS slick, the docs/vehicle-file.md example)

@@ -154,7 +154,9 @@ def test_small_steer_yaw_gain_matches_bicycle_model(doc):
 def test_rough_skidpad_outer_wheels_carry_more_and_fluctuate_differently(doc):
     # The study's 11 m/s (1.49 g on R = 8.3 m) is beyond the assumed example tyres (mu 1.6 with load
     # sensitivity): the car slides there (see test_full_car_transients_errors). 10 m/s is 1.23 g.
-    v = load_vehicle(EXAMPLE)
+    # The example vehicle as it was when this test was written: no anti-roll bars (the example
+    # now has the study's bars, rear the stiffer, and slides at 10 m/s with the assumed tyres).
+    v = _vehicle(doc, front__anti_roll_stiffness=0.0, rear__anti_roll_stiffness=0.0)
     spec = parse_handling_scenario({
         "kind": "skidpad", "radius": 8.3, "speed": 10.0, "direction": "clockwise", "duration": 5.0,
         "road": {"kind": "psd", "c": 2.0e-6, "w": 2.0, "length": 200, "dx": 0.05, "seed": 3,
