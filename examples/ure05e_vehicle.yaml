@@ -24,7 +24,7 @@ front:
                                   # At an assumed 1.5 g (the skidpad's 1.49 g) the front's share of the roll
                                   # moment, 0.503 m a_y (h - h_rc) = 556 N m, over 0.6 deg is 927 N m/deg; less
                                   # the springs' 192 N m/deg (15250 N/m at the wheel, track 1.2 m) leaves
-                                  # 735 N m/deg = 42100 N m/rad (RT12e, seed 001: 727 N m/deg front)
+                                  # 735 N m/deg = 42100 N m/rad (RT12e, Kostrzewski 2021: 727 N m/deg front)
   roll_centre_height: 0.03        # [m] assumed
   anti_dive: 0.0                  # [-] assumed: the study gives no geometry; 0 = the springs carry all pitch transfer
   anti_squat: 0.0                 # [-] assumed, as anti_dive
