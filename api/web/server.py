@@ -55,6 +55,10 @@ def serve(settings: Settings, host: str = "127.0.0.1", port: int = 8000, log_lev
     import uvicorn
 
     check_exposure(settings, host, insecure)
+    if host in ("0.0.0.0", "::") and settings.allowed_hosts is None:
+        log.warning("serving on %s: only Host names %s are answered; set DAMPEROPT_ALLOWED_HOSTS to the names "
+                    "clients use (e.g. this machine's name and address)", host,
+                    ", ".join(sorted(settings.host_names(host) or ())))
     runner = runner or default_runner()
     store = JobStore(settings.database)
     app = create_app(settings, store, runner, bound_host=host)
