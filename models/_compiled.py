@@ -8,6 +8,11 @@ contiguous.
 
 Sparse linear forms are given as ``(row, col, val)`` with ``val`` shaped
 ``(nnz, 1)`` (shared by the batch) or ``(nnz, batch)`` (per member).
+
+Indices that are never negative (member ``b0 + j``, table entry, histogram bin) are
+cast to ``np.uint64``: numba wraps a signed index that may be negative per element,
+which turns a contiguous lane load into a gather (or keeps the loop scalar); an
+unsigned one is used as it is.
 """
 
 from __future__ import annotations
@@ -89,14 +94,14 @@ def _acc_lanes(w, b0, L, src, t, rows, static, s, ss, lift, peak, hist, edges, e
             g = g if g >= 0.0 else 0.0
             g = g if g <= ne else float(ne)
             i = int(g)
-            i = i - 1 if (i > 0 and edges[max(i - 1, 0)] > v) else i
-            i = i + 1 if (i < ne and edges[min(i, ne - 1)] <= v) else i
+            i = i - 1 if (i > 0 and edges[np.uint64(max(i - 1, 0))] > v) else i
+            i = i + 1 if (i < ne and edges[np.uint64(min(i, ne - 1))] <= v) else i
             bins[j] = ne if v != v else i
     else:
         for j in range(L):
             bins[j] = _searchsorted_right(edges, src[t, rv, j])
     for j in range(L):
-        hist[w, np.uint64(b0 + j), bins[j]] += 1.0
+        hist[w, np.uint64(b0 + j), np.uint64(bins[j])] += 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -348,9 +353,9 @@ def _block(b0, b1, x, U, k0, T, n_blocks,
                     fc = fc if fc <= hi else hi
                     i0 = int(fc)
                     w = fi - i0
-                    jj = law_idx[i, b] * npts + i0
+                    jj = np.uint64(law_idx[i, b] * npts + i0)  # >= 0: unsigned, no wraparound
                     f0 = tab[jj]
-                    fd[j] = (f0 + w * (tab[jj + 1] - f0)) - offset[i, b] - c0[i, b] * va[i, j]
+                    fd[j] = (f0 + w * (tab[jj + np.uint64(1)] - f0)) - offset[i, b] - c0[i, b] * va[i, j]
             else:
                 for j in range(L):
                     fd[j] = 0.0

@@ -55,7 +55,7 @@ PARALLEL_MIN = 128
 
 #: Members per block of the compiled loop: a block's work arrays stay in the first-level
 #: cache; the blocks are shared out over the threads.
-BLOCK = 64
+BLOCK = 128
 
 
 @dataclass(frozen=True)
