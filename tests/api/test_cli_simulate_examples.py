@@ -105,3 +105,15 @@ def test_a_diverged_run_exits_1_with_the_reason(tmp_path, capsys, monkeypatch):
     assert main(["simulate", str(VEHICLE), str(_short("bump", tmp_path)), "--model", "quarter"]) == 1
     err = capsys.readouterr().err
     assert "the run diverged" in err and "t = 1.234 s" in err
+
+
+def test_a_spun_step_steer_exits_1_with_the_reason(tmp_path, capsys):
+    """The URE05e study's 90 deg J-turn at 58 km/h spins the example car (body sideslip beyond
+    the step steer's spin_sideslip): exit 1, the reason on stderr."""
+    doc = yaml.safe_load(_short("step_steer", tmp_path).read_text())
+    doc["steering_wheel_angle"] = 90.0
+    p = tmp_path / "j.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    code = main(["simulate", str(VEHICLE), str(p), "--model", "full"])
+    captured = capsys.readouterr()
+    assert code == 1 and "spun: True" in captured.out and "the car spun" in captured.err

@@ -199,7 +199,11 @@ def _run_full(args, vehicle, doc) -> int:
     out["units"] = units_of(out["metrics"])
     blocks = out["metrics"]
     blocks = blocks if "handling" not in blocks else {"": blocks}
-    slid = [(label or out["scenario"], m.get("slid_reason")) for label, m in blocks.items() if m.get("slid")]
+    slid = [(label or out["scenario"], "the car slid: " + str(m.get("slid_reason")))
+            for label, m in blocks.items() if m.get("slid")]
+    slid += [(label or out["scenario"], str(m["iso7401"].get("reason") or "the car spun"))
+             for label, m in blocks.items()
+             if isinstance(m.get("iso7401"), dict) and (m["iso7401"].get("spun") or m["iso7401"].get("steady") is False)]
     if args.json:
         print(dumps(out))
         return _slid_exit(slid)
@@ -214,17 +218,25 @@ def _run_full(args, vehicle, doc) -> int:
             for key in ("yaw_rate", "lateral_acceleration"):
                 r = m["iso7401"][key]
                 unit = METRIC_UNITS[key]
+                if not isinstance(r.get("steady_state"), float):
+                    print(f"{key}: no ISO 7401 numbers (no steady state), passes {r['passes']}")
+                    continue
                 print(f"{key}: " + ", ".join(
                     f"{k} {r[k]:.4g} {unit if k == 'steady_state' else METRIC_UNITS.get(k, '').strip('-')}".rstrip()
                     for k in ("steady_state", "response_time", "overshoot", "settling_time")
                     if isinstance(r.get(k), float)) + f", passes {r['passes']}")
         if "slid" in m:
             print(f"slid: {m['slid']}" + (f" ({m['slid_reason']})" if m["slid"] else ""))
+        iso = m.get("iso7401")
+        if isinstance(iso, dict) and "spun" in iso:
+            print(f"spun: {iso['spun']}, steady state: {iso.get('steady')}"
+                  + (f" ({iso['reason']})" if iso.get("reason") else ""))
     return _slid_exit(slid)
 
 
 def _slid_exit(slid: list) -> int:
-    """Exit 1 with the reason when a skidpad slid (its metrics are not a result)."""
+    """Exit 1 with the reason when a skidpad slid or a steer manoeuvre spun or found no steady
+    state (its metrics are not a result)."""
     for label, reason in slid:
-        print(f"damperopt: simulate: {label}: the car slid: {reason}", file=sys.stderr)
+        print(f"damperopt: simulate: {label}: {reason}", file=sys.stderr)
     return 1 if slid else 0
