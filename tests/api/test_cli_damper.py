@@ -93,3 +93,21 @@ def test_bad_input_exits_2(tmp_path, capsys, argv_tail, content, message):
     argv = [a.replace("{csv}", str(_peaks_csv(tmp_path, content))) if content else a for a in argv_tail]
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_show_current_setting_in_clicks(tmp_path, capsys):
+    """With the RT12e Öhlins TTX25 low-speed map on the front axle, the current c = 3000 N s/m is
+    at the click position the map's own inverse interpolation gives (between 5: 4000 and 6: 2350)."""
+    from damperopt.models.clicks import RT12E_OHLINS_TTX25_LOW_SPEED as RT12E, click_for, nearest_click
+
+    doc = yaml.safe_load(VEHICLE.read_text())
+    doc["front"]["click_maps"] = [RT12E]
+    p = tmp_path / "v.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    assert main(["damper", "show", str(p), "--axle", "front", "--json"]) == 0
+    cl = json.loads(capsys.readouterr().out)["axles"]["front"]["clicks"]["low_speed"]
+    c = doc["front"]["damper"]["c"]
+    assert cl["coefficient_n_s_m"] == c and cl["click_position"] == pytest.approx(float(click_for(RT12E, c)))
+    assert (cl["nearest_click"], cl["nearest_coefficient_n_s_m"]) == nearest_click(RT12E, c)
+    assert main(["damper", "show", str(p), "--axle", "front"]) == 0
+    assert f"nearest click {cl['nearest_click']}" in capsys.readouterr().out

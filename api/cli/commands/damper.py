@@ -75,10 +75,30 @@ def show_axle(vehicle, axle: str) -> dict:
         "zeta_ure05e_at_damper": s.zeta,
         "body_frequency_hz": s.body_frequency_hz,
         "wheel_hop_frequency_hz": s.wheel_hop_frequency_hz,
+        "clicks": _current_clicks(a, s.coefficients),
         "points": [{"velocity_m_s": float(vi), "force_n": float(fi),
                     "secant_zeta": float(ci / s.critical_damping_physical)}
                    for vi, fi, ci in zip(v, f, secant)],
     }
+
+
+def _current_clicks(axle, coefficients: dict) -> dict:
+    """The current damper on each adjuster's click map: the coefficient it sets, its continuous
+    click position (None outside the map) and the nearest whole click."""
+    from damperopt.models.clicks import ADJUSTER_QUANTITY, click_for, nearest_click
+
+    out = {}
+    for cmap in axle.click_maps or ():
+        q = ADJUSTER_QUANTITY[cmap.adjuster]
+        value = axle.damper.model_dump().get(q, coefficients.get(q))
+        if not isinstance(value, (int, float)) or value <= 0:
+            continue
+        lo, hi = min(cmap.coefficient), max(cmap.coefficient)
+        near, near_c = nearest_click(cmap, float(value))
+        out[cmap.adjuster] = {"sets": q, "coefficient_n_s_m": float(value),
+                              "click_position": float(click_for(cmap, value)) if lo <= value <= hi else None,
+                              "nearest_click": near, "nearest_coefficient_n_s_m": near_c}
+    return out
 
 
 def run_show(args: argparse.Namespace) -> int:
@@ -116,6 +136,11 @@ def run_show(args: argparse.Namespace) -> int:
             print(f"  {speed + ' speed':<10}: compression {u.value(c[kc], 'damping'):8.4g} {cu}  zeta {z[kc]:.2f} "
                   f"(URE05e {zs[kc]:.2f}) | rebound {u.value(c[kr], 'damping'):8.4g} {cu}  zeta {z[kr]:.2f} "
                   f"(URE05e {zs[kr]:.2f})")
+        for adj, cl in s["clicks"].items():
+            pos = "outside the map" if cl["click_position"] is None else f"click position {cl['click_position']:.2f}"
+            print(f"  clicks ({adj}, sets {cl['sets']}): {u.value(cl['coefficient_n_s_m'], 'damping'):.4g} {cu} is "
+                  f"{pos}; nearest click {cl['nearest_click']} "
+                  f"({u.value(cl['nearest_coefficient_n_s_m'], 'damping'):.4g} {cu})")
         if s["body_frequency_hz"] is not None:
             hop = s["wheel_hop_frequency_hz"]
             print(f"  body {s['body_frequency_hz']:.2f} Hz" + (f", wheel hop {hop:.1f} Hz" if hop else ""))
