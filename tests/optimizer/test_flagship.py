@@ -32,12 +32,14 @@ PARAMS = ("c", "e_d", "knee", "c_high")
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
     out = tmp_path_factory.mktemp("flagship")
-    assert main(["optimise", str(JOB), "--out", str(out)]) == 0
+    assert main(["optimise", str(JOB), "--out", str(out), "--no-cache"]) == 0  # a real run, not the cache
     return json.loads((out / "result.json").read_text())
 
 
 @pytest.mark.slow
 def test_every_window_edge_names_what_bounds_it(result):
+    scenarios = {s["name"] for s in result["scenarios"]}
+    named = []
     for axle in ("front", "rear"):
         w = result["windows"][axle]
         for p in PARAMS:
@@ -45,6 +47,12 @@ def test_every_window_edge_names_what_bounds_it(result):
             assert lo <= hi
             ends = w["bound_by"][p]
             assert len(ends) == 2 and all(isinstance(e, str) and e for e in ends), (axle, p, ends)
+            named += ends
+    # each end is a scenario's optimum, a limit ("scenario: metric ..."), or the search bound
+    for e in named:
+        assert e in scenarios or e == "search_bound" or e.split(":")[0] in scenarios | {"jturn", "braking"}, e
+    # and the braking constraint decides at least one edge
+    assert any(e.startswith("braking: pitch_peak") for e in named)
 
 
 @pytest.mark.slow
