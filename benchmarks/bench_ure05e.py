@@ -28,16 +28,20 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @contextlib.contextmanager
 def numpy_core():
-    """The models' stepping functions replaced by the previous NumPy core (one process)."""
+    """The models' stepping functions replaced by the previous NumPy core (one process).
+
+    The event scenarios (kerb, braking: models.events) have no NumPy-core version; they
+    step through the compiled core in this baseline too, with the compiled core's own ride
+    accumulator (the reference core's simulate uses its own), so the ratio understates
+    the NumPy core's cost on a job that has events."""
     sys.path.insert(0, str(ROOT / "tests" / "models"))
     import reference_numpy_core as ref
 
-    from damperopt.models import full_car, handling, metrics, ride
+    from damperopt.models import full_car, handling, ride
     saved = [(m, k, getattr(m, k)) for m, k in ((full_car, "simulate_full_car"), (handling, "simulate_full_car"),
-                                                 (ride, "simulate"), (metrics, "RideAccumulator"))]
+                                                 (ride, "simulate"))]
     full_car.simulate_full_car = handling.simulate_full_car = ref.simulate_full_car
     ride.simulate = ref.simulate
-    metrics.RideAccumulator = ref.RideAccumulator
     try:
         yield
     finally:

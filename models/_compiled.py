@@ -128,7 +128,8 @@ def _form_block(row, col, val, src, dst, b0, L):
     """dst[row[e], :] += val[e] * src[col[e], :] over a block's L lanes from member b0.
 
     Entries are sorted by row (:func:`models.core.sparse_form`); up to four entries of
-    one row are added in one pass over the lanes (fewer loads and stores of ``dst``).
+    one row are added in one pass over the lanes (fewer loads and stores of ``dst``), a
+    row of 5 to 8 entries in one pass with the same sums as its passes of 4, 2 and 1.
     Plain 2-D indexing throughout: a slice would cost a reference count per entry."""
     nnz = row.size
     shared = val.shape[1] == 1
@@ -141,6 +142,68 @@ def _form_block(row, col, val, src, dst, b0, L):
         if g == 3:
             g = 2
         c0 = col[e]
+        cnt = g
+        while cnt < 8 and e + cnt < nnz and row[e + cnt] == r:
+            cnt += 1
+        if g == 4 and cnt > 4 and (e + cnt == nnz or row[e + cnt] != r):
+            # a row of 5..8 entries in one pass, the same sums as the passes of 4, then 2,
+            # then 1 entries below (one load and store of dst, one alias check)
+            c1, c2, c3, c4 = col[e + 1], col[e + 2], col[e + 3], col[e + 4]
+            c5 = col[e + 5] if cnt > 5 else c4
+            c6 = col[e + 6] if cnt > 6 else c4
+            c7 = col[e + 7] if cnt > 7 else c4
+            e1, e2, e3, e4, e5, e6, e7 = e + 1, e + 2, e + 3, e + 4, e + 5, e + 6, e + 7
+            if shared:
+                v0, v1, v2, v3, v4 = val[e, 0], val[e1, 0], val[e2, 0], val[e3, 0], val[e4, 0]
+                v5 = val[e5, 0] if cnt > 5 else 0.0
+                v6 = val[e6, 0] if cnt > 6 else 0.0
+                v7 = val[e7, 0] if cnt > 7 else 0.0
+                if cnt == 5:
+                    for j in range(L):
+                        dst[r, j] = (dst[r, j] + ((v0 * src[c0, j] + v1 * src[c1, j])
+                                                  + (v2 * src[c2, j] + v3 * src[c3, j]))) + v4 * src[c4, j]
+                elif cnt == 6:
+                    for j in range(L):
+                        dst[r, j] = (dst[r, j] + ((v0 * src[c0, j] + v1 * src[c1, j])
+                                                  + (v2 * src[c2, j] + v3 * src[c3, j]))) \
+                            + (v4 * src[c4, j] + v5 * src[c5, j])
+                elif cnt == 7:
+                    for j in range(L):
+                        dst[r, j] = ((dst[r, j] + ((v0 * src[c0, j] + v1 * src[c1, j])
+                                                   + (v2 * src[c2, j] + v3 * src[c3, j])))
+                                     + (v4 * src[c4, j] + v5 * src[c5, j])) + v6 * src[c6, j]
+                else:
+                    for j in range(L):
+                        dst[r, j] = (dst[r, j] + ((v0 * src[c0, j] + v1 * src[c1, j])
+                                                  + (v2 * src[c2, j] + v3 * src[c3, j]))) \
+                            + ((v4 * src[c4, j] + v5 * src[c5, j]) + (v6 * src[c6, j] + v7 * src[c7, j]))
+            elif cnt == 5:
+                for j in range(L):
+                    b = np.uint64(b0 + j)
+                    dst[r, j] = (dst[r, j] + ((val[e, b] * src[c0, j] + val[e1, b] * src[c1, j])
+                                              + (val[e2, b] * src[c2, j] + val[e3, b] * src[c3, j]))) \
+                        + val[e4, b] * src[c4, j]
+            elif cnt == 6:
+                for j in range(L):
+                    b = np.uint64(b0 + j)
+                    dst[r, j] = (dst[r, j] + ((val[e, b] * src[c0, j] + val[e1, b] * src[c1, j])
+                                              + (val[e2, b] * src[c2, j] + val[e3, b] * src[c3, j]))) \
+                        + (val[e4, b] * src[c4, j] + val[e5, b] * src[c5, j])
+            elif cnt == 7:
+                for j in range(L):
+                    b = np.uint64(b0 + j)
+                    dst[r, j] = ((dst[r, j] + ((val[e, b] * src[c0, j] + val[e1, b] * src[c1, j])
+                                               + (val[e2, b] * src[c2, j] + val[e3, b] * src[c3, j])))
+                                 + (val[e4, b] * src[c4, j] + val[e5, b] * src[c5, j])) + val[e6, b] * src[c6, j]
+            else:
+                for j in range(L):
+                    b = np.uint64(b0 + j)
+                    dst[r, j] = (dst[r, j] + ((val[e, b] * src[c0, j] + val[e1, b] * src[c1, j])
+                                              + (val[e2, b] * src[c2, j] + val[e3, b] * src[c3, j]))) \
+                        + ((val[e4, b] * src[c4, j] + val[e5, b] * src[c5, j])
+                           + (val[e6, b] * src[c6, j] + val[e7, b] * src[c7, j]))
+            e += cnt
+            continue
         if g == 4:
             c1, c2, c3 = col[e + 1], col[e + 2], col[e + 3]
             if shared:
