@@ -1,6 +1,7 @@
 """Full car: dampers change the step-steer response; bad input; a skidpad the tyres cannot hold.
 
-Vehicle: the URE05e example (examples/ure05e_vehicle.yaml) with linear dampers
+Vehicle: the URE05e example (examples/ure05e_vehicle.yaml) as it was when these values
+were measured, without anti-roll bars (the example has since gained the study's bars), with linear dampers
 c = 1000 and c = 6000 N s/m on all four corners, step steer of 10 deg at 16.1 m/s
 (58 km/h, the study's speed), 0.1 s ramp. Values measured with this model (h = 1 ms)
 and asserted with margins:
@@ -38,7 +39,10 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ure05e_vehicle.yam
 
 
 def _doc():
-    return load_vehicle(EXAMPLE).model_dump(exclude_none=True)
+    doc = load_vehicle(EXAMPLE).model_dump(exclude_none=True)
+    for ax in ("front", "rear"):  # the car the reference values were measured on: no anti-roll bars
+        doc[ax]["anti_roll_stiffness"] = 0.0
+    return doc
 
 
 def _with_dampers(doc, c):
