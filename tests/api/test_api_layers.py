@@ -59,6 +59,7 @@ def _modules_after(code: str) -> set[str]:
     return set(out.stdout.split())
 
 
+@pytest.mark.slow
 def test_web_app_loaded_without_the_cli(tmp_path):
     mods = _modules_after(
         "from damperopt.api.service.settings import Settings\n"

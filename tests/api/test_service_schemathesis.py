@@ -11,6 +11,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
 
@@ -26,6 +27,7 @@ schema = schemathesis.openapi.from_asgi(
     "/openapi.json", create_app(Settings(results_dir=_TMP / "results", max_evaluations=1000)))
 
 
+@pytest.mark.slow
 @schema.parametrize()
 @settings(max_examples=12, deadline=None, derandomize=True, database=None,
           suppress_health_check=list(HealthCheck))

@@ -180,6 +180,7 @@ def test_count_evaluations_matches_the_run(job_doc):
     assert res["evaluations"] <= count_evaluations(job)
 
 
+@pytest.mark.slow
 def test_parallel_workers_give_the_same_result(job_doc):
     """Splitting batches over joblib workers must not change a single number."""
     job = parse_job(job_doc(search={"grid": {"c": 6}}))

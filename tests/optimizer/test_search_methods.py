@@ -45,7 +45,7 @@ def results():
     return {}
 
 
-@pytest.mark.parametrize("method", ["grid", "casadi", "surrogate", "scipy"])
+@pytest.mark.parametrize("method", ["grid", pytest.param("casadi", marks=pytest.mark.slow), "surrogate", "scipy"])
 def test_method_finds_the_analytic_optimum(method, analytic_optimum, results, job_doc):
     assert analytic_optimum == pytest.approx(3476, abs=5)
     job = parse_job(job_doc(search={"method": method, **METHOD_OPTIONS[method]}))
