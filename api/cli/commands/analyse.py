@@ -30,10 +30,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"{args.model} car" + (f", {out['corner']} corner" if "corner" in out else ""))
     print("zeta: physical damping ratios (from the eigenvalues)")
-    print(f"{'mode':<18}{'f_n [Hz]':>10}{'zeta [-]':>10}{'eigenvalue [1/s]':>28}")
-    for m in out["modes"]:
-        re, im = m["eigenvalue"]
-        print(f"{m['name']:<18}{m['natural_frequency_hz']:>10.3f}{m['damping_ratio']:>10.3f}{re:>14.3f}{im:+13.3f}i")
+    from damperopt.api.cli.tables import render
+
+    print(render(("mode", "f_n [Hz]", "zeta [-]", "eigenvalue [1/s]"),
+                 [(m["name"], f"{m['natural_frequency_hz']:.3f}", f"{m['damping_ratio']:.3f}",
+                   f"{m['eigenvalue'][0]:.3f} {m['eigenvalue'][1]:+.3f}i") for m in out["modes"]], right=(1, 2, 3)))
     for c, cd in out["critical_damping"].items():
         sd = out["static_deflection_m"][c]
         print(f"{c}: critical damping (physical, zeta = 1) {cd['physical_at_damper_n_s_m']:.0f} N s/m at the damper "

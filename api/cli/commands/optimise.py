@@ -38,8 +38,9 @@ def format_windows(result: dict) -> str:
         for k, v in w.get("damping_ratio", {}).items():
             rows.append((axle, f"zeta {k} (physical)", f"{v[0]:.3g}", f"{v[1]:.3g}", "-"))
         rows += _click_rows(result, axle)
-    widths = [max(len(r[i]) for r in rows) for i in range(5)]
-    return "\n".join("  ".join(c.ljust(widths[i]) for i, c in enumerate(r)) for r in rows)
+    from damperopt.api.cli.tables import render
+
+    return render(rows[0], rows[1:], right=(2, 3))
 
 
 def _click_rows(result: dict, axle: str) -> list[tuple[str, ...]]:
