@@ -72,8 +72,8 @@ def main(argv=None):
         res, wall = run(n)
         rows.append((n, res["evaluations"], wall))
         what = "one process" if n == 1 else f"{n} joblib workers"
-        print(f"  compiled core, {what}: {res['evaluations']} evaluations (parameter sets, each on all 3 "
-              f"scenarios) in {wall:.1f} s, {res['evaluations'] / wall:.1f} evaluations/s (target <= 10 s)")
+        print(f"  compiled core, {what}: {res['evaluations']} evaluations (parameter sets, each on every scenario "
+              f"of the job) in {wall:.1f} s, {res['evaluations'] / wall:.1f} evaluations/s (target <= 10 s)")
     rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
     if len(rows) == 2:
         print(f"  {rows[1][0]} workers against one process: {rows[0][2] / rows[1][2]:.2f}x")
