@@ -53,8 +53,10 @@ __all__ = ["Form", "sparse_form", "Corners", "Tyres", "Stepper", "run", "diverge
 #: the calling thread.
 PARALLEL_MIN = 128
 
-#: Members per block of the compiled loop: a block's work arrays stay in the first-level
-#: cache; the blocks are shared out over the threads.
+#: Members per block of the compiled loop: a block's work arrays stay in the first- or
+#: second-level cache, and each lane loop's fixed cost (numba's alias checks) is spread over
+#: 128 lanes (measured on the quarter and the full car: 64 and 256 were slower on one
+#: thread); the blocks are shared out over the threads.
 BLOCK = 128
 
 
