@@ -55,8 +55,8 @@ PARALLEL_MIN = 128
 
 #: Members per block of the compiled loop: a block's work arrays stay in the first- or
 #: second-level cache, and each lane loop's fixed cost (numba's alias checks) is spread over
-#: 128 lanes (measured on the quarter and the full car: 64 and 256 were slower on one
-#: thread); the blocks are shared out over the threads.
+#: 128 lanes (measured on one thread: 64 slower on the quarter and the full car, 256 about
+#: equal on the quarter car and slower on the full car); the blocks are shared out over the threads.
 BLOCK = 128
 
 
