@@ -27,10 +27,58 @@ import os
 # CPU-second). A value the user set is kept; it must be set before OpenMP loads.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
+import hashlib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
 import numpy as np  # noqa: E402
 from numba import njit, prange  # noqa: E402
 
 from damperopt.models.magic_formula import lateral_packed  # noqa: E402
+
+
+def drop_stale_cache(module: Path, dependencies: tuple[Path, ...]) -> bool:
+    """Delete this module's numba cache when a module compiled into it has changed.
+
+    numba keys its on-disk cache on the source file of the decorated function alone,
+    but the loop here also compiles (inlines) :func:`models.magic_formula.lateral_packed`:
+    an edit to that file alone would leave a stale compiled loop. A digest of the
+    dependencies is kept beside the cache; when it differs, the cache files
+    (``<module>.*.nbi``, ``.nbc``) go and the next call recompiles.
+
+    Parameters
+    ----------
+    module : Path
+        This module's source file.
+    dependencies : tuple of Path
+        Source files compiled into its functions.
+
+    Returns
+    -------
+    bool
+        True when cache files were deleted. A cache folder that cannot be written
+        (a read-only install, where numba uses its own user cache) is left alone.
+    """
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in dependencies)).hexdigest()
+    cache = module.parent / "__pycache__"
+    stamp = cache / f"{module.stem}.deps"
+    try:
+        if stamp.read_text(encoding="ascii") == digest:
+            return False
+    except OSError:
+        pass
+    dropped = False
+    try:
+        for f in list(cache.glob(f"{module.stem}.*.nbi")) + list(cache.glob(f"{module.stem}.*.nbc")):
+            f.unlink(missing_ok=True)
+            dropped = True
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest, encoding="ascii")
+    except OSError:  # pragma: no cover - read-only install
+        return False
+    return dropped
+
+
+drop_stale_cache(Path(__file__).resolve(), (Path(__file__).resolve().with_name("magic_formula.py"),))
 
 #: The Magic Formula lateral force of ``tyre.model: tir`` wheels, the same function as
 #: :func:`models.magic_formula.lateral_packed`, compiled for one wheel.
