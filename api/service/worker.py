@@ -55,10 +55,33 @@ CHILD_ENV = ("PATH", "HOME", "USER", "LOGNAME", "LANG", "LANGUAGE", "TZ", "TMPDI
 CHILD_ENV_PREFIXES = ("LC_", "OMP_", "MKL_", "OPENBLAS_", "NUMBA_", "NUMEXPR_", "JOBLIB_", "LOKY_", "DASK_")
 
 
-def child_environment(env: dict | None = None) -> dict[str, str]:
-    """The minimal environment of a job child, taken from ``env`` (default: this process's)."""
+#: Thread-count variables a job child gets unless the operator set them.
+THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def child_threads(slots: int, cpus: int | None = None) -> int:
+    """Compute threads per job child: the cores less one for the API and the supervisor, shared by the slots.
+
+    On the project's 2-core machine with one slot that is 1: a job's compiled core and
+    BLAS never take the core the HTTP server answers on (with both, the pollers' p99
+    went from ~10 ms to over 100 ms while a job ran).
+    """
+    cpus = (os.cpu_count() or 1) if cpus is None else cpus
+    return max(1, (cpus - 1) // max(1, slots))
+
+
+def child_environment(env: dict | None = None, threads: int | None = None) -> dict[str, str]:
+    """The minimal environment of a job child, taken from ``env`` (default: this process's).
+
+    With ``threads``, the thread counts of numba, OpenMP and BLAS (:data:`THREAD_VARS`)
+    are set to it where ``env`` does not set them already.
+    """
     env = dict(os.environ if env is None else env)
-    return {k: v for k, v in env.items() if k in CHILD_ENV or k.startswith(CHILD_ENV_PREFIXES)}
+    out = {k: v for k, v in env.items() if k in CHILD_ENV or k.startswith(CHILD_ENV_PREFIXES)}
+    if threads is not None:
+        for var in THREAD_VARS:
+            out.setdefault(var, str(threads))
+    return out
 
 
 @dataclass
@@ -118,7 +141,7 @@ class Supervisor:
             raise InputError("job runner: a worker runs jobs in child processes and needs a runner loaded from "
                              "an entry point 'package.module:attribute' (load_runner)", field="runner")
         self.runner = load_runner(runner.entry_point)  # the child will resolve exactly this
-        self.env = child_environment(env)
+        self.env = child_environment(env, threads=child_threads(self.slots))
         self.worker_id = new_worker_id()
         self.results_dir = Path(settings.results_dir).resolve()
         self._stop = threading.Event()

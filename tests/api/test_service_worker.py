@@ -98,3 +98,14 @@ def test_runner_entry_point_is_checked_at_start(tmp_path, monkeypatch):
             Supervisor(store, settings, runner=inline)
     finally:
         store.dispose()
+
+
+def test_job_children_leave_a_core_to_the_api():
+    from damperopt.api.service.worker import child_environment, child_threads
+
+    assert child_threads(1, cpus=2) == 1 and child_threads(2, cpus=2) == 1
+    assert child_threads(1, cpus=8) == 7 and child_threads(3, cpus=8) == 2
+    env = child_environment({"PATH": "/bin", "DAMPEROPT_API_TOKEN": "secret", "OMP_NUM_THREADS": "4"}, threads=1)
+    assert env["NUMBA_NUM_THREADS"] == "1" and env["OPENBLAS_NUM_THREADS"] == "1"
+    assert env["OMP_NUM_THREADS"] == "4"  # what the operator set is kept
+    assert "DAMPEROPT_API_TOKEN" not in env
