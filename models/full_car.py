@@ -34,6 +34,11 @@ slip angle over the relaxation length ``sigma``:
 
 (with ``sigma = 0`` the slip angle is the kinematic one). Front wheels steer by
 ``delta = steering_wheel_angle / steering_ratio``.
+Each wheel also steers by roll steer and bump steer, a linear form of the state
+(:func:`_kinematic_steer`): ``delta_i += -eps phi + sign(y_i) beta w_i`` (``eps`` =
+``roll_steer`` [rad/rad], positive towards the outside of the turn for outward body
+roll; ``beta`` = ``bump_steer`` [rad/m], toe-out in bump, wheel travel ``w_i``
+compression positive).
 
 Load transfer: the lateral force a wheel passes to the body, ``L_i = F_{y,i} -
 m_{u,i} a_{y,i}``, acts at the roll centre along the line from the contact patch to
@@ -71,7 +76,7 @@ skidpad radius (``k_y = 0`` elsewhere).
 
 Left out
 --------
-Kinematic camber and camber thrust, roll steer and compliance steer, Ackermann
+Kinematic camber and camber thrust, compliance steer, Ackermann
 and toe (both front wheels steer by the mean angle), aligning moment and steering
 compliance, longitudinal tyre forces, drive/brake and drag (constant speed), the
 tyre's own roll compliance shifting the roll axis, the yaw of the body relative to
@@ -282,6 +287,8 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
     p["gap"] = corners(lambda ax: np.inf if ax.bump_stop is None else ax.bump_stop.gap)
     p["kbs"] = corners(lambda ax: 0.0 if ax.bump_stop is None else ax.bump_stop.rate)
     p["sigma"] = corners(lambda ax: ax.tyre.lateral.relaxation_length)
+    p["roll_steer"] = corners(lambda ax: ax.roll_steer)
+    p["bump_steer"] = corners(lambda ax: ax.bump_steer)
     p["hra"] = p["wdf"] * p["hrc"][:, 0] + (1 - p["wdf"]) * p["hrc"][:, 2]
     p["hp"] = p["h"] - p["hra"]
     aero = np.zeros((nb, 4))
@@ -331,6 +338,29 @@ def full_car_from_vehicle(vehicles, speed: float, feedback: tuple = (0.0, 0.0), 
     return FullCar(float(speed), p, tyres, c0, damper, A, B, E, C, tuple(map(float, feedback)))
 
 
+def _kinematic_steer(p: dict, i: int, xcol):
+    """Roll steer and bump steer of wheel ``i`` [rad] as a linear form over the state.
+
+    ``delta_i = -eps_axle phi + sign(y_i) beta_axle w_i``: roll steer ``eps``
+    [rad/rad] turns the axle to the right (towards the outside of a left turn) when
+    the body rolls to the right (``phi > 0``), i.e. towards the outside of the turn
+    for outward roll; ``phi`` is the body roll angle about the ground (the tyres' roll
+    compliance included). Bump steer ``beta`` [rad/m] toes the wheel out (left wheel
+    to the left, right wheel to the right) by ``beta w_i`` for wheel travel ``w_i =
+    -s_i`` [m], compression positive. Returns the list of nonzero terms (rows over
+    ``[x, u, r]``): zero coefficients add nothing, so the matrices are bit-identical to
+    a car without the keys.
+    """
+    eps, beta = p["roll_steer"][:, i], p["bump_steer"][:, i]
+    terms = []
+    if np.any(eps != 0):
+        terms.append(-eps[:, None] * xcol(_PHI))
+    if np.any(beta != 0):
+        side = np.sign(p["y"][:, i])
+        terms.append(-(side * beta)[:, None] * xcol(_S + i))  # sign(y) beta w_i, w_i = -s_i
+    return terms
+
+
 def _build(p: dict, tyres: TyreLateral, u: float, feedback):
     """Linear part and output map (see the module Notes for the equations)."""
     nb = p["ms"].shape[0]
@@ -373,6 +403,8 @@ def _build(p: dict, tyres: TyreLateral, u: float, feedback):
         ak = -(xcol(_IV) + x_[:, i][:, None] * xcol(_IR)) / u
         if i < 2:
             ak = ak + delta
+        for term in _kinematic_steer(p, i, xcol):
+            ak = ak + term
         alpha_kin.append(ak)
         relaxed = p["sigma"][:, i] > 0
         alpha.append(np.where(relaxed[:, None], xcol(_AL + i), ak))

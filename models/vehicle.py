@@ -249,6 +249,14 @@ class Axle(Spec):
     anti_squat: ClosedFraction = 0.0
     """Share of this axle's longitudinal load transfer under acceleration taken by the links
     instead of the springs [-] (rear: anti-squat, front: anti-lift; models.events)."""
+    roll_steer: Annotated[float, Field(ge=-0.5, le=0.5, allow_inf_nan=False)] = 0.0
+    """Road-wheel steer of this axle per body roll [rad/rad], |.| <= 0.5; positive steers the
+    axle towards the outside of the turn when the body rolls outwards (roll understeer at
+    the front, roll oversteer at the rear); models.full_car."""
+    bump_steer: Annotated[float, Field(ge=-2.0, le=2.0, allow_inf_nan=False)] = 0.0
+    """Toe change of each wheel of this axle per wheel travel [rad/m], |.| <= 2; travel is
+    compression positive and toe-out positive on both sides (symmetric left/right);
+    models.full_car."""
     tyre: Tyre | None = None
     damper: Annotated[DamperSpec, Field(discriminator="model")]
     click_maps: list[ClickMap] | None = None
