@@ -79,11 +79,6 @@ def critical_damping_physical(spring_rate, sprung_mass, motion_ratio):
     return mr ** 2 * critical_damping_wheel(spring_rate, sprung_mass, mr)
 
 
-def damping_ratio_physical(coefficient, spring_rate, sprung_mass, motion_ratio):
-    """Physical (wheel) damping ratio [-] of a damper coefficient [N s/m] at the damper:
-    ``c / critical_damping_physical`` (= :func:`damping_ratio_wheel`)."""
-    return np.asarray(coefficient, float) / critical_damping_physical(spring_rate, sprung_mass, motion_ratio)
-
 
 def critical_damping(spring_rate, sprung_mass):
     """Critical damping of a corner at the damper in the URE05e study's convention [N s/m].
@@ -341,3 +336,9 @@ def nowlan_dual_rate(zeta_low: float, zeta_high: float, knee: float, e_d: float,
     else:
         raise InputError(f"convention = {convention!r}: must be one of damper, wheel", field="convention")
     return DualRateDamper(c=zeta_low * cc, e_d=e_d, knee=knee, c_high=zeta_high * cc, progressivity=progressivity)
+
+
+#: The physical (wheel) damping ratio [-] of a coefficient at the damper [N s/m]: the
+#: same quantity as :func:`damping_ratio_wheel` (``c / critical_damping_physical``), one
+#: implementation under the name the convention tables use.
+damping_ratio_physical = damping_ratio_wheel
